@@ -1,0 +1,35 @@
+#pragma once
+// A triangle soup: the neutral form every mesh source (OBJ file, sheet generator) produces
+// before it becomes a ClothMesh. Validation of a soup names each defect with its element ids
+// (and OBJ line numbers when the soup came from a file). CGAL-free header.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "loom/core/violation.hpp"
+
+namespace loom::core {
+
+class ClothMesh;
+
+struct TriangleSoup {
+  std::vector<Eigen::Vector3d> x;        // world positions (m)
+  std::vector<Eigen::Vector2d> u;        // material coordinates (m), one per vertex
+  std::vector<std::array<int, 3>> tris;  // counter-clockwise in u
+  std::vector<int> tri_line;             // source line per triangle (0 when generated)
+  std::string source;                    // file name, or a description of the generator
+};
+
+// Every defect that keeps the soup from being a cloth: index out of range, repeated vertex,
+// isolated vertex, non-manifold edge or vertex, inconsistent orientation, inverted or degenerate
+// material triangle (decided by CGAL's exact orientation predicate), non-finite values.
+std::vector<Violation> validate_soup(const TriangleSoup& soup);
+
+// Builds the mesh; throws loom::MeshError listing every violation when the soup is invalid.
+ClothMesh build_cloth_mesh(const TriangleSoup& soup);
+
+// "face 12 (line 40)" or "face 12" for generated soups.
+std::string face_where(const TriangleSoup& soup, int tri);
+
+}  // namespace loom::core

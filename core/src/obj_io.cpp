@@ -1,0 +1,227 @@
+#include "loom/core/obj_io.hpp"
+
+#include <Eigen/Dense>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/core/errors.hpp"
+
+namespace loom::core {
+
+namespace {
+
+std::vector<std::string> split_ws(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream is(s);
+  std::string w;
+  while (is >> w) out.push_back(w);
+  return out;
+}
+
+double parse_number(const std::string& tok, const std::string& file, int line) {
+  const char* b = tok.c_str();
+  char* end = nullptr;
+  errno = 0;
+  double d = std::strtod(b, &end);
+  if (end == b || *end != '\0')
+    throw ParseError(file, line, "malformed number '" + tok + "'");
+  if (!std::isfinite(d))
+    throw ParseError(file, line, "non-finite coordinate '" + tok + "' (NaN or infinity)");
+  return d;
+}
+
+int parse_index(const std::string& tok, int count, const char* what, const std::string& file,
+                int line) {
+  const char* b = tok.c_str();
+  char* end = nullptr;
+  long i = std::strtol(b, &end, 10);
+  if (end == b || *end != '\0')
+    throw ParseError(file, line, std::string("malformed ") + what + " index '" + tok + "'");
+  // OBJ indices are 1-based; negative indices count back from the latest element.
+  long r = i > 0 ? i - 1 : (i < 0 ? count + i : -1);
+  if (r < 0 || r >= count)
+    throw ParseError(file, line, std::string(what) + " index " + tok + " out of range (" +
+                                     std::to_string(count) + " " + what + "s defined so far)");
+  return static_cast<int>(r);
+}
+
+// Material coordinates from the mesh's own plane, for flat meshes without vt.
+void material_from_plane(TriangleSoup& s, double flat_tolerance) {
+  const int n = static_cast<int>(s.x.size());
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (const auto& t : s.tris)
+    normal += (s.x[t[1]] - s.x[t[0]]).cross(s.x[t[2]] - s.x[t[0]]);
+  if (n == 0 || normal.norm() == 0.0) {
+    s.u.assign(n, Eigen::Vector2d::Zero());
+    return;  // validation reports the degenerate triangles
+  }
+  normal.normalize();
+  Eigen::Vector3d lo = s.x[0], hi = s.x[0], centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : s.x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    centroid += p;
+  }
+  centroid /= n;
+  double diag = (hi - lo).norm();
+  double worst = 0;
+  int worst_i = 0;
+  for (int i = 0; i < n; ++i) {
+    double d = std::abs(normal.dot(s.x[i] - centroid));
+    if (d > worst) worst = d, worst_i = i;
+  }
+  if (worst > flat_tolerance * diag)
+    throw MeshError(s.source + ": the mesh has no vt and is not flat (vertex " +
+                    std::to_string(worst_i) + " lies " + std::to_string(worst) +
+                    " m off its plane); give material coordinates as vt");
+  // u_x along world x projected into the plane (world y when x is along the normal).
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - normal.x() * normal;
+  if (e1.norm() < 1e-6) e1 = Eigen::Vector3d::UnitY() - normal.y() * normal;
+  e1.normalize();
+  Eigen::Vector3d e2 = normal.cross(e1);
+  s.u.resize(n);
+  for (int i = 0; i < n; ++i) s.u[i] = Eigen::Vector2d(s.x[i].dot(e1), s.x[i].dot(e2));
+}
+
+}  // namespace
+
+TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadOptions& opt) {
+  TriangleSoup s;
+  s.source = file;
+  std::vector<Eigen::Vector2d> vt;
+  std::vector<int> vt_of_vertex;  // first vt index used with each vertex, -1 if none yet
+  std::vector<int> vt_first_line;
+  int faces_with_vt = 0, faces_without_vt = 0;
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    auto hash = raw.find('#');
+    if (hash != std::string::npos) raw.resize(hash);
+    auto tok = split_ws(raw);
+    if (tok.empty()) continue;
+    const std::string& kw = tok[0];
+    if (kw == "v") {
+      if (tok.size() != 4 && tok.size() != 5)
+        throw ParseError(file, line, "malformed vertex: expected 'v x y z'");
+      s.x.emplace_back(parse_number(tok[1], file, line), parse_number(tok[2], file, line),
+                       parse_number(tok[3], file, line));
+      vt_of_vertex.push_back(-1);
+      vt_first_line.push_back(0);
+    } else if (kw == "vt") {
+      if (tok.size() < 3 || tok.size() > 4)
+        throw ParseError(file, line, "malformed texture coordinate: expected 'vt u v'");
+      vt.emplace_back(parse_number(tok[1], file, line), parse_number(tok[2], file, line));
+    } else if (kw == "f") {
+      if (tok.size() < 4) throw ParseError(file, line, "malformed face: fewer than 3 vertices");
+      if (tok.size() > 4)
+        throw ParseError(file, line,
+                         "face with " + std::to_string(tok.size() - 1) +
+                             " vertices: Loom reads triangles only and does not triangulate "
+                             "(triangulate the mesh before loading it)");
+      std::array<int, 3> tri{};
+      int with_vt = 0;
+      for (int k = 0; k < 3; ++k) {
+        const std::string& c = tok[k + 1];
+        auto slash = c.find('/');
+        tri[k] = parse_index(c.substr(0, slash), static_cast<int>(s.x.size()), "vertex", file, line);
+        if (slash == std::string::npos) continue;
+        auto slash2 = c.find('/', slash + 1);
+        std::string t = c.substr(slash + 1, slash2 == std::string::npos ? std::string::npos : slash2 - slash - 1);
+        if (t.empty()) continue;
+        int ti = parse_index(t, static_cast<int>(vt.size()), "texture coordinate", file, line);
+        ++with_vt;
+        int& prev = vt_of_vertex[tri[k]];
+        if (prev < 0) {
+          prev = ti;
+          vt_first_line[tri[k]] = line;
+        } else if (prev != ti && vt[prev] != vt[ti]) {
+          throw ParseError(file, line,
+                           "vertex " + std::to_string(tri[k] + 1) + " is used with two different "
+                           "texture coordinates (vt " + std::to_string(prev + 1) + " at line " +
+                           std::to_string(vt_first_line[tri[k]]) + ", vt " + std::to_string(ti + 1) +
+                           " here): seams are not supported yet");
+        }
+      }
+      if (with_vt != 0 && with_vt != 3)
+        throw ParseError(file, line, "face gives texture coordinates for some corners only");
+      (with_vt ? faces_with_vt : faces_without_vt)++;
+      s.tris.push_back(tri);
+      s.tri_line.push_back(line);
+    } else if (kw == "vn" || kw == "vp" || kw == "o" || kw == "g" || kw == "s" ||
+               kw == "usemtl" || kw == "mtllib" || kw == "l") {
+      continue;
+    } else {
+      throw ParseError(file, line, "unknown OBJ statement '" + kw + "'");
+    }
+  }
+  if (s.x.empty() && s.tris.empty()) throw ParseError(file, 0, "empty mesh file (no vertices, no faces)");
+  if (s.tris.empty()) throw ParseError(file, 0, "mesh has vertices but no faces");
+  if (faces_with_vt && faces_without_vt)
+    throw ParseError(file, 0, "some faces have texture coordinates and some do not");
+
+  if (faces_with_vt && !opt.ignore_vt) {
+    s.u.resize(s.x.size(), Eigen::Vector2d::Zero());
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (vt_of_vertex[i] >= 0) s.u[i] = vt[vt_of_vertex[i]] * opt.uv_scale;
+  } else {
+    material_from_plane(s, opt.flat_tolerance);
+  }
+  return s;
+}
+
+TriangleSoup read_obj_soup(const std::string& path, const ObjReadOptions& opt) {
+  std::ifstream in(path);
+  if (!in) throw ParseError(path, 0, "cannot open file");
+  return parse_obj(in, path, opt);
+}
+
+ClothMesh read_obj(const std::string& path, const ObjReadOptions& opt) {
+  return build_cloth_mesh(read_obj_soup(path, opt));
+}
+
+void write_obj(const ClothMesh& cm, std::ostream& out, double uv_scale) {
+  const Mesh& m = cm.mesh();
+  out << std::setprecision(17);
+  std::vector<int> dense(m.num_vertices(), -1);
+  int i = 0;
+  for (VertexId v : m.vertices()) {
+    const Point3& p = cm.x(v);
+    out << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+    dense[v.idx()] = ++i;
+  }
+  for (VertexId v : m.vertices())
+    out << "vt " << cm.u(v).x() / uv_scale << ' ' << cm.u(v).y() / uv_scale << '\n';
+  for (FaceId f : m.faces()) {
+    auto vs = cm.face_vertices(f);
+    out << 'f';
+    for (VertexId v : vs) out << ' ' << dense[v.idx()] << '/' << dense[v.idx()];
+    out << '\n';
+  }
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error("cannot write " + tmp);
+    out << text;
+    out.flush();
+    if (!out) throw Error("write failed for " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);
+}
+
+void write_obj(const ClothMesh& cm, const std::string& path, double uv_scale) {
+  std::ostringstream os;
+  write_obj(cm, os, uv_scale);
+  write_file_atomic(path, os.str());
+}
+
+}  // namespace loom::core

@@ -1,0 +1,165 @@
+#include "loom/core/soup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/core/errors.hpp"
+
+namespace loom::core {
+
+std::string face_where(const TriangleSoup& soup, int t) {
+  std::string s = "face " + std::to_string(t);
+  if (t < static_cast<int>(soup.tri_line.size()) && soup.tri_line[t] > 0)
+    s += " (" + soup.source + ":" + std::to_string(soup.tri_line[t]) + ")";
+  return s;
+}
+
+namespace {
+
+struct DirectedUse {
+  int tri;
+  bool forward;  // the triangle walks the edge from the smaller to the larger index
+};
+
+// Union-find over the triangles around one vertex.
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+}  // namespace
+
+std::vector<Violation> validate_soup(const TriangleSoup& soup) {
+  std::vector<Violation> out;
+  const int n = static_cast<int>(soup.x.size());
+  if (soup.u.size() != soup.x.size())
+    out.push_back({"material_coordinates_missing", soup.source,
+                   std::to_string(soup.u.size()) + " material coordinates for " +
+                       std::to_string(n) + " vertices"});
+  if (soup.tris.empty()) out.push_back({"empty_mesh", soup.source, "the mesh has no faces"});
+  for (int i = 0; i < n; ++i) {
+    if (!soup.x[i].allFinite())
+      out.push_back({"non_finite_value", "vertex " + std::to_string(i), "world position is NaN or infinite"});
+    if (i < static_cast<int>(soup.u.size()) && !soup.u[i].allFinite())
+      out.push_back({"non_finite_value", "vertex " + std::to_string(i), "material coordinate is NaN or infinite"});
+  }
+  if (!out.empty()) return out;
+
+  std::vector<int> uses(n, 0);
+  std::vector<bool> tri_ok(soup.tris.size(), true);
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    const auto& tr = soup.tris[t];
+    for (int k = 0; k < 3; ++k) {
+      if (tr[k] < 0 || tr[k] >= n) {
+        out.push_back({"index_out_of_range", face_where(soup, t),
+                       "vertex index " + std::to_string(tr[k]) + " outside [0, " +
+                           std::to_string(n) + ")"});
+        tri_ok[t] = false;
+      }
+    }
+    if (!tri_ok[t]) continue;
+    if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2]) {
+      out.push_back({"degenerate_face", face_where(soup, t), "a vertex appears twice in the face"});
+      tri_ok[t] = false;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) ++uses[tr[k]];
+  }
+  for (int i = 0; i < n; ++i)
+    if (uses[i] == 0)
+      out.push_back({"isolated_vertex", "vertex " + std::to_string(i), "the vertex belongs to no face"});
+
+  // Edges: at most two faces, walked in opposite directions.
+  std::map<std::pair<int, int>, std::vector<DirectedUse>> edges;
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    if (!tri_ok[t]) continue;
+    const auto& tr = soup.tris[t];
+    for (int k = 0; k < 3; ++k) {
+      int a = tr[k], b = tr[(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({t, a < b});
+    }
+  }
+  for (const auto& [e, us] : edges) {
+    std::string where = "edge " + std::to_string(e.first) + "-" + std::to_string(e.second);
+    if (us.size() > 2) {
+      std::string faces;
+      for (const auto& d : us) faces += (faces.empty() ? "" : ", ") + face_where(soup, d.tri);
+      out.push_back({"non_manifold_edge", where, "shared by " + std::to_string(us.size()) + " faces: " + faces});
+    } else if (us.size() == 2 && us[0].forward == us[1].forward) {
+      out.push_back({"inconsistent_orientation", where,
+                     face_where(soup, us[0].tri) + " and " + face_where(soup, us[1].tri) +
+                         " walk the edge in the same direction"});
+    }
+  }
+
+  // Vertices: the faces around each vertex must form one fan (connected across shared edges).
+  std::vector<std::vector<int>> around(n);
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t)
+    if (tri_ok[t])
+      for (int k = 0; k < 3; ++k) around[soup.tris[t][k]].push_back(t);
+  for (int v = 0; v < n; ++v) {
+    const auto& fs = around[v];
+    if (fs.size() < 2) continue;
+    std::vector<int> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::map<int, int> first_with_neighbor;  // neighbour vertex -> local face index
+    for (int i = 0; i < static_cast<int>(fs.size()); ++i) {
+      const auto& tr = soup.tris[fs[i]];
+      for (int k = 0; k < 3; ++k) {
+        int w = tr[k];
+        if (w == v) continue;
+        auto [it, inserted] = first_with_neighbor.emplace(w, i);
+        if (!inserted) parent[find_root(parent, i)] = find_root(parent, it->second);
+      }
+    }
+    int fans = 0;
+    for (int i = 0; i < static_cast<int>(fs.size()); ++i)
+      if (find_root(parent, i) == i) ++fans;
+    if (fans > 1)
+      out.push_back({"non_manifold_vertex", "vertex " + std::to_string(v),
+                     "its faces form " + std::to_string(fans) + " separate fans (pinched)"});
+  }
+
+  // Material triangles: positively oriented, decided exactly.
+  if (soup.u.size() == soup.x.size()) {
+    for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+      if (!tri_ok[t]) continue;
+      const auto& tr = soup.tris[t];
+      Point2 a(soup.u[tr[0]].x(), soup.u[tr[0]].y());
+      Point2 b(soup.u[tr[1]].x(), soup.u[tr[1]].y());
+      Point2 c(soup.u[tr[2]].x(), soup.u[tr[2]].y());
+      auto o = CGAL::orientation(a, b, c);
+      if (o == CGAL::NEGATIVE)
+        out.push_back({"inverted_material_triangle", face_where(soup, t),
+                       "clockwise in material space (vt); faces must be counter-clockwise in u"});
+      else if (o == CGAL::COLLINEAR)
+        out.push_back({"degenerate_material_triangle", face_where(soup, t),
+                       "zero material-space area"});
+    }
+  }
+  return out;
+}
+
+ClothMesh build_cloth_mesh(const TriangleSoup& soup) {
+  auto vs = validate_soup(soup);
+  if (!vs.empty())
+    throw MeshError(soup.source + ": not a valid cloth mesh (" + std::to_string(vs.size()) +
+                    " problem" + (vs.size() > 1 ? "s" : "") + ")\n" + format_violations(vs));
+  ClothMesh cm;
+  std::vector<VertexId> ids;
+  ids.reserve(soup.x.size());
+  for (std::size_t i = 0; i < soup.x.size(); ++i)
+    ids.push_back(cm.add_vertex(Point2(soup.u[i].x(), soup.u[i].y()),
+                                Point3(soup.x[i].x(), soup.x[i].y(), soup.x[i].z())));
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    const auto& tr = soup.tris[t];
+    if (cm.add_face(ids[tr[0]], ids[tr[1]], ids[tr[2]]) == Mesh::null_face())
+      throw MeshError(face_where(soup, t) + ": the halfedge structure refused the face");
+  }
+  return cm;
+}
+
+}  // namespace loom::core

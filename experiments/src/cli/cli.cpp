@@ -1,0 +1,96 @@
+#include "loom/experiments/cli.hpp"
+
+#include <cstdlib>
+#include <ostream>
+
+#include "loom/core/errors.hpp"
+
+namespace loom::experiments {
+
+Args::Args(const std::vector<std::string>& argv, const std::map<std::string, bool>& flags) {
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+      std::string name = a.substr(a[1] == '-' ? 2 : 1);
+      std::string value;
+      auto eq = name.find('=');
+      bool inline_value = eq != std::string::npos;
+      if (inline_value) value = name.substr(eq + 1), name = name.substr(0, eq);
+      auto it = flags.find(name);
+      if (it == flags.end()) {
+        std::string known;
+        for (const auto& [k, _] : flags) known += (known.empty() ? "--" : ", --") + k;
+        throw Error("unknown option '" + a + "'" + (known.empty() ? "" : " (known: " + known + ")"));
+      }
+      if (it->second && !inline_value) {
+        if (i + 1 >= argv.size()) throw Error("option --" + name + " needs a value");
+        value = argv[++i];
+      }
+      values_[name] = value;
+    } else {
+      positional_.push_back(a);
+    }
+  }
+}
+
+std::string Args::get(const std::string& flag, const std::string& fallback) const {
+  auto it = values_.find(flag);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double Args::get_double(const std::string& flag, double fallback) const {
+  auto it = values_.find(flag);
+  if (it == values_.end()) return fallback;
+  char* end = nullptr;
+  double d = std::strtod(it->second.c_str(), &end);
+  if (end == it->second.c_str() || *end) throw Error("--" + flag + ": expected a number, got '" + it->second + "'");
+  return d;
+}
+
+long Args::get_int(const std::string& flag, long fallback) const {
+  auto it = values_.find(flag);
+  if (it == values_.end()) return fallback;
+  char* end = nullptr;
+  long d = std::strtol(it->second.c_str(), &end, 10);
+  if (end == it->second.c_str() || *end) throw Error("--" + flag + ": expected an integer, got '" + it->second + "'");
+  return d;
+}
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> table = {
+      {"check", "loom check MESH.obj [--json] [--uv-scale S]",
+       "run the invariant checker on a mesh (exit 0 clean, 1 violations, 2 unreadable)", cmd_check},
+      {"validate", "loom validate SCENE.json [--resolved]",
+       "validate a scene file (and print its resolved configuration)", cmd_validate},
+      {"params", "loom params", "list every scene parameter with its default, unit and range", cmd_params},
+      {"sheet", "loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern uniform|alternating]",
+       "write a rectangular sheet", cmd_sheet},
+  };
+  return table;
+}
+
+int run_cli(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  auto usage = [&](std::ostream& os) {
+    os << "usage: loom COMMAND [ARGS]\n\ncommands:\n";
+    for (const auto& c : commands()) os << "  " << c.usage << "\n      " << c.summary << "\n";
+  };
+  if (argv.empty() || argv[0] == "help" || argv[0] == "--help" || argv[0] == "-h") {
+    usage(argv.empty() ? err : out);
+    return argv.empty() ? 2 : 0;
+  }
+  for (const auto& c : commands()) {
+    if (c.name != argv[0]) continue;
+    std::vector<std::string> rest(argv.begin() + 1, argv.end());
+    try {
+      return c.run(rest, out, err);
+    } catch (const std::exception& e) {
+      err << "loom " << c.name << ": error: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  err << "loom: unknown command '" << argv[0] << "'\n";
+  usage(err);
+  return 2;
+}
+
+}  // namespace loom::experiments

@@ -1,0 +1,53 @@
+// loom validate SCENE.json, loom params, loom sheet: scene files and generated meshes.
+#include <ostream>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/core/errors.hpp"
+#include "loom/core/obj_io.hpp"
+#include "loom/core/sheet.hpp"
+#include "loom/experiments/cli.hpp"
+#include "loom/experiments/scene.hpp"
+
+namespace loom::experiments {
+
+int cmd_validate(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args(argv, {{"resolved", false}});
+  if (args.positional().size() != 1) throw Error("usage: loom validate SCENE.json [--resolved]");
+  try {
+    Scene s = load_scene(args.positional()[0]);
+    if (args.has("resolved"))
+      out << scene_to_json(s).dump(2) << "\n";
+    else
+      out << "ok: " << s.file << ": " << s.cloths.size() << " cloth(s), " << s.obstacles.size()
+          << " obstacle(s), " << s.handles.size() << " handle(s)\n";
+    return 0;
+  } catch (const Error& e) {
+    err << "loom validate: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int cmd_params(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
+  Args args(argv, {});
+  for (const auto& line : scene_parameter_docs()) out << line << "\n";
+  return 0;
+}
+
+int cmd_sheet(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
+  Args args(argv, {{"o", true}, {"width", true}, {"height", true}, {"nx", true}, {"ny", true}, {"pattern", true}});
+  if (!args.has("o")) throw Error("usage: loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern P]");
+  core::SheetSpec spec;
+  spec.width = args.get_double("width", spec.width);
+  spec.height = args.get_double("height", spec.height);
+  spec.nx = static_cast<int>(args.get_int("nx", spec.nx));
+  spec.ny = static_cast<int>(args.get_int("ny", spec.ny));
+  std::string pattern = args.get("pattern", "alternating");
+  if (pattern == "uniform") spec.pattern = core::DiagonalPattern::Uniform;
+  else if (pattern != "alternating") throw Error("--pattern: expected 'uniform' or 'alternating', got '" + pattern + "'");
+  core::ClothMesh mesh = core::build_cloth_mesh(core::make_sheet(spec));
+  core::write_obj(mesh, args.get("o"));
+  out << "wrote " << args.get("o") << " (" << mesh.num_vertices() << " vertices, " << mesh.num_faces() << " faces)\n";
+  return 0;
+}
+
+}  // namespace loom::experiments

@@ -1,0 +1,108 @@
+#pragma once
+// Physics parameters (METHOD.md §4-§7) with defaults and units. CGAL-free.
+#include "loom/core/params_io.hpp"
+
+namespace loom::physics {
+
+struct StrainLimits {
+  bool enabled = false;
+  double min = 0.95;  // smallest principal stretch
+  double max = 1.05;  // largest principal stretch
+};
+
+// Cloth material (METHOD.md §4 forces, §7 strain limits).
+struct Material {
+  double density = 0.15;  // kg/m^2 (areal)
+  // Orthotropic StVK in the warp/weft frame: W = A [k0 E00² + 2 k1 E00 E11 + k2 E11² + k3 E01²] / 2
+  double k0 = 5000.0;  // N/m
+  double k1 = 1000.0;  // N/m
+  double k2 = 5000.0;  // N/m
+  double k3 = 1500.0;  // N/m
+  double bending = 5e-5;  // k_b, N m
+  double damping = 0.0;   // γ, s (stiffness-proportional damping)
+  StrainLimits strain_limits;
+};
+
+// The linear solve of the implicit step.
+enum class LinearSolver { Cholesky, ConjugateGradient };
+struct IntegratorParams {
+  LinearSolver linear_solver = LinearSolver::Cholesky;
+  double cg_tolerance = 1e-8;      // relative residual
+  int cg_max_iterations = 1000;
+  double handle_stiffness = 1e4;   // N/m, springs to scripted targets
+};
+
+// The augmented-Lagrangian solver (METHOD.md §6).
+struct ConstraintSolverParams {
+  double mu = 1e3;                 // penalty weight
+  int outer_iterations = 20;       // multiplier updates
+  int inner_iterations = 100;      // minimiser iterations per update
+  double tolerance = 1e-6;         // constraint violation accepted (units of g)
+  double gradient_tolerance = 1e-10;  // inner minimiser stop
+};
+
+// Collisions (METHOD.md §5).
+struct CollisionParams {
+  bool enabled = true;
+  bool self_collisions = true;
+  double repulsion_thickness = 0.005;   // m
+  double projection_thickness = 0.0005; // m (δ)
+  double repulsion_stiffness = 1e3;     // k of the cubic penalty, N/m
+  double friction_cloth = 0.6;
+  double friction_obstacle = 0.3;
+  int impact_zone_rounds = 100;
+  int dt_halvings = 3;                  // retries with a halved time step before failing
+};
+
+template <class V>
+void visit(V& v, StrainLimits& s) {
+  v.field("enabled", s.enabled, "limit principal stretches");
+  v.field("min", s.min, core::Range::open_closed(0, 1), "", "σ_min");
+  v.field("max", s.max, core::Range::at_least(1), "", "σ_max");
+}
+
+template <class V>
+void visit(V& v, Material& m) {
+  v.field("density", m.density, core::Range::positive(), "kg/m^2", "areal density");
+  v.field("k0", m.k0, core::Range::nonnegative(), "N/m", "warp stretching");
+  v.field("k1", m.k1, core::Range::any(), "N/m", "warp-weft coupling");
+  v.field("k2", m.k2, core::Range::nonnegative(), "N/m", "weft stretching");
+  v.field("k3", m.k3, core::Range::nonnegative(), "N/m", "shear");
+  v.field("bending", m.bending, core::Range::nonnegative(), "N m", "bending stiffness k_b");
+  v.field("damping", m.damping, core::Range::nonnegative(), "s", "stiffness-proportional damping γ");
+  v.object("strain_limits", m.strain_limits, "strain limiting (METHOD.md §7)");
+}
+
+template <class V>
+void visit(V& v, IntegratorParams& p) {
+  v.choice("linear_solver", p.linear_solver,
+           {{"cholesky", LinearSolver::Cholesky}, {"cg", LinearSolver::ConjugateGradient}},
+           "sparse direct or preconditioned CG");
+  v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
+  v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
+  v.field("handle_stiffness", p.handle_stiffness, core::Range::positive(), "N/m", "soft handle springs");
+}
+
+template <class V>
+void visit(V& v, ConstraintSolverParams& p) {
+  v.field("mu", p.mu, core::Range::positive(), "", "augmented-Lagrangian penalty μ");
+  v.field("outer_iterations", p.outer_iterations, core::Range::at_least(1), "", "multiplier updates");
+  v.field("inner_iterations", p.inner_iterations, core::Range::at_least(1), "", "inner iterations");
+  v.field("tolerance", p.tolerance, core::Range::positive(), "", "accepted constraint violation");
+  v.field("gradient_tolerance", p.gradient_tolerance, core::Range::positive(), "", "inner stop");
+}
+
+template <class V>
+void visit(V& v, CollisionParams& p) {
+  v.field("enabled", p.enabled, "handle collisions");
+  v.field("self_collisions", p.self_collisions, "cloth-cloth collisions");
+  v.field("repulsion_thickness", p.repulsion_thickness, core::Range::positive(), "m", "proximity distance / 2");
+  v.field("projection_thickness", p.projection_thickness, core::Range::positive(), "m", "δ of impact zones");
+  v.field("repulsion_stiffness", p.repulsion_stiffness, core::Range::positive(), "N/m", "cubic penalty k");
+  v.field("friction_cloth", p.friction_cloth, core::Range::nonnegative(), "", "cloth-cloth μ");
+  v.field("friction_obstacle", p.friction_obstacle, core::Range::nonnegative(), "", "cloth-obstacle μ");
+  v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
+  v.field("dt_halvings", p.dt_halvings, core::Range::closed(0, 10), "", "time-step halvings on failure");
+}
+
+}  // namespace loom::physics

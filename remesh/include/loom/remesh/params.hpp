@@ -1,0 +1,82 @@
+#pragma once
+// Remeshing parameters (METHOD.md §2, §3) with their defaults and units. CGAL-free.
+// Field list: visit(); read with core::read_params, written into every run's config.json.
+#include "loom/core/params_io.hpp"
+
+namespace loom::remesh {
+
+enum class Combine { Max, Sum };
+
+// Which sizing criteria contribute (METHOD.md §2); an ablation switches any off.
+struct SizingCriteria {
+  bool curvature_dihedral = true;  // criterion 1(a): shape operator from dihedral angles
+  bool curvature_normals = true;   // criterion 1(b): gradient of interpolated vertex normals
+  bool compression = true;         // criterion 2
+  bool velocity = true;            // criterion 3
+  bool obstacle = true;            // criterion 4
+};
+
+struct SizingParams {
+  SizingCriteria criteria;
+  double refine_angle = 0.3;          // Δθ, rad
+  double refine_compression = 0.005;  // c, m
+  double refine_velocity = 0.5;       // Δv, m/s
+  double size_min = 0.01;             // m
+  double size_max = 0.2;              // m
+  double aspect_min = 0.2;            // smallest eigenvalue ratio sqrt(λmin/λmax)
+  Combine combine = Combine::Max;
+  // Obstacles closer than this multiple of repulsion_thickness refine (criterion 4).
+  double obstacle_distance_factor = 10.0;
+};
+
+struct RemeshParams {
+  bool enabled = true;                 // remesh every frame (false: fixed mesh)
+  SizingParams sizing;
+  double edge_flip_threshold = 0.01;   // ε of the anisotropic Delaunay test
+  double collapse_hysteresis = 0.1;    // α: new edges after a collapse have size <= 1 - α
+  double flip_round_factor = 3.0;      // flip rounds capped at this × #vertices
+  int split_rounds_max = 64;           // split loop passes before giving up
+  int collapse_rounds_max = 64;        // collapse loop passes before giving up
+  bool conserve_momentum = false;      // correct velocities on collapse
+  bool relax_vertices = false;         // research option: tangential relaxation in the metric
+};
+
+template <class V>
+void visit(V& v, SizingCriteria& c) {
+  v.field("curvature_dihedral", c.curvature_dihedral, "curvature from dihedral angles (METHOD.md §2, 1a)");
+  v.field("curvature_normals", c.curvature_normals, "curvature from vertex-normal gradients (§2, 1b)");
+  v.field("compression", c.compression, "refine ahead of buckling (§2, 2)");
+  v.field("velocity", c.velocity, "refine where velocity varies (§2, 3)");
+  v.field("obstacle", c.obstacle, "refine near obstacles (§2, 4)");
+}
+
+template <class V>
+void visit(V& v, SizingParams& p) {
+  v.object("criteria", p.criteria, "sizing criteria switches");
+  v.field("refine_angle", p.refine_angle, core::Range::positive(), "rad", "Δθ: normal turn allowed across an edge");
+  v.field("refine_compression", p.refine_compression, core::Range::positive(), "m", "c: hidden buckle amplitude");
+  v.field("refine_velocity", p.refine_velocity, core::Range::positive(), "m/s", "Δv: velocity change across an edge");
+  v.field("size_min", p.size_min, core::Range::positive(), "m", "smallest edge length");
+  v.field("size_max", p.size_max, core::Range::positive(), "m", "largest edge length");
+  v.field("aspect_min", p.aspect_min, core::Range::open_closed(0, 1), "", "smallest allowed aspect ratio");
+  v.choice("combine", p.combine, {{"max", Combine::Max}, {"sum", Combine::Sum}}, "tensor maximum or sum");
+  v.field("obstacle_distance_factor", p.obstacle_distance_factor, core::Range::positive(), "",
+          "obstacle refinement reach in multiples of repulsion_thickness");
+  v.check(p.size_min <= p.size_max, "size_min",
+          "size_min (" + std::to_string(p.size_min) + ") exceeds size_max (" + std::to_string(p.size_max) + ")");
+}
+
+template <class V>
+void visit(V& v, RemeshParams& p) {
+  v.field("enabled", p.enabled, "remesh every frame");
+  v.object("sizing", p.sizing, "the sizing field");
+  v.field("edge_flip_threshold", p.edge_flip_threshold, core::Range::nonnegative(), "", "ε, flip hysteresis");
+  v.field("collapse_hysteresis", p.collapse_hysteresis, core::Range::closed(0, 0.5), "", "α, collapse hysteresis");
+  v.field("flip_round_factor", p.flip_round_factor, core::Range::positive(), "", "flip rounds cap / #vertices");
+  v.field("split_rounds_max", p.split_rounds_max, core::Range::at_least(1), "", "split passes cap");
+  v.field("collapse_rounds_max", p.collapse_rounds_max, core::Range::at_least(1), "", "collapse passes cap");
+  v.field("conserve_momentum", p.conserve_momentum, "momentum-conserving velocity correction on collapse");
+  v.field("relax_vertices", p.relax_vertices, "tangential relaxation in the metric (research option)");
+}
+
+}  // namespace loom::remesh

@@ -1,0 +1,60 @@
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace loom::test {
+
+CommandResult run_command(const std::string& cmd) {
+  CommandResult r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+CommandResult run_loom(const std::string& args) { return run_command(std::string(LOOM_LOOM_EXE) + " " + args); }
+
+std::string temp_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "loom";
+  for (char& c : name)
+    if (c == '/') c = '_';
+  fs::path d = fs::temp_directory_path() / ("loom-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
+  fs::path p = fs::path(dir) / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string source_dir() { return LOOM_SOURCE_DIR; }
+
+std::string shared_dir() {
+  if (const char* env = std::getenv("LOOM_SHARED_DIR")) return fs::exists(env) ? env : "";
+  fs::path p = fs::path(LOOM_SOURCE_DIR).parent_path() / "shared";
+  return fs::exists(p) ? p.string() : "";
+}
+
+std::uint64_t test_seed(std::uint64_t fallback) {
+  if (const char* env = std::getenv("LOOM_SEED")) return std::strtoull(env, nullptr, 10);
+  return fallback;
+}
+
+}  // namespace loom::test

@@ -84,11 +84,15 @@ if(LOOM_BUILD_TESTS)
         set(exe ${module}_${label}_tests)
         add_executable(${exe} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/tests/support/test_support.cpp)
         target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
-        target_link_libraries(${exe} PRIVATE loom::experiments GTest::gtest GTest::gtest_main)
+        # Each module's tests link only that module, so one module's tests build while another
+        # module is being changed; only the experiments tests (which run the CLI) need `loom`.
+        target_link_libraries(${exe} PRIVATE loom::${module} GTest::gtest GTest::gtest_main)
         target_compile_definitions(${exe} PRIVATE
           LOOM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-          LOOM_LOOM_EXE="$<TARGET_FILE:loom>")
-        add_dependencies(${exe} loom)
+          LOOM_LOOM_EXE="${CMAKE_BINARY_DIR}/bin/loom")
+        if(module STREQUAL "experiments")
+          add_dependencies(${exe} loom)
+        endif()
         gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
       endif()
     endforeach()

@@ -1,0 +1,88 @@
+#pragma once
+// The operations layer (METHOD.md §3): split, flip and collapse on a core::ClothMesh. Every
+// operation goes through MeshOperations, which decides legality with CGAL's exact orientation
+// predicate on material coordinates, returns a status when it refuses (never throws for that)
+// and carries attributes through one AttributeTransfer policy. Includes the CGAL mesh header:
+// include it only from the few remesh .cpp files and the remesh CLI.
+#include <functional>
+#include <string>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/remesh/params.hpp"
+#include "loom/remesh/size_spec.hpp"
+
+namespace loom::remesh {
+
+enum class OpStatus {
+  Done,
+  BoundaryEdge,        // flip: boundary edges are never flipped
+  DuplicateEdge,       // flip: the new diagonal already exists
+  Inverted,            // a new or changed material triangle would not be positively oriented
+  Pinned,              // collapse: the removed vertex is pinned
+  BoundaryVertex,      // collapse: a boundary vertex may only move along a boundary edge
+  BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
+  LinkCondition,       // collapse: the result would not be a 2-manifold
+  LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min
+  EdgeTooLong,         // collapse: a new edge has size > 1 - α
+  Removed,             // the element no longer exists
+};
+const char* to_string(OpStatus s);
+
+// How attributes cross an operation (the single transfer policy).
+//   split: u midpoint; x, x0, v means of the endpoints; vertex sizing the mean of the two parents
+//          or, when `metric` is set (static remeshing), the analytic field at the new u; the
+//          new faces take their parent's face sizing; the new vertex is not pinned.
+//   collapse: the surviving vertex keeps its u, x, x0, v, sizing and pin; with
+//          `conserve_momentum` the velocities of the vertices around the removed one are
+//          shifted so that total momentum (lumped masses, density 1) is unchanged.
+struct AttributeTransfer {
+  MetricField metric;            // optional analytic sizing field (static remeshing)
+  bool conserve_momentum = false;
+};
+
+struct SplitResult {
+  OpStatus status = OpStatus::Removed;
+  core::VertexId vertex;         // the new midpoint vertex
+};
+
+struct CollapseResult {
+  OpStatus status = OpStatus::Removed;
+  core::VertexId survivor;       // the kept vertex (carries the attributes of target(h))
+};
+
+class MeshOperations {
+ public:
+  MeshOperations(core::ClothMesh& mesh, const RemeshParams& params, AttributeTransfer transfer = {});
+
+  core::ClothMesh& mesh() { return mesh_; }
+  const RemeshParams& params() const { return params_; }
+  const AttributeTransfer& transfer() const { return transfer_; }
+
+  // Metric size of edge (a, b): sqrt(u_abᵀ M̄ u_ab), M̄ the mean of the vertex tensors (§2).
+  double edge_size(core::VertexId a, core::VertexId b) const;
+  double edge_size(core::HalfedgeId h) const;
+
+  // Splits the edge at its midpoint; both adjacent faces are split in two.
+  SplitResult split(core::EdgeId e);
+  // Anisotropic Delaunay test with hysteresis ε (METHOD.md §3): true when the edge should flip.
+  // False for boundary edges.
+  bool should_flip(core::EdgeId e) const;
+  // Flips the edge when legal (interior, new diagonal absent, both new triangles positively
+  // oriented in u by the exact predicate). Does not look at the Delaunay test.
+  OpStatus flip(core::EdgeId e);
+  // The legality checks of flip() without changing the mesh.
+  OpStatus can_flip(core::EdgeId e) const;
+  // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
+  CollapseResult collapse(core::HalfedgeId h);
+  OpStatus can_collapse(core::HalfedgeId h) const;
+
+ private:
+  core::ClothMesh& mesh_;
+  RemeshParams params_;
+  AttributeTransfer transfer_;
+};
+
+// Material-space aspect ratio 12√3 A / P² of the triangle (a, b, c) (1 for equilateral).
+double aspect_ratio(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
+
+}  // namespace loom::remesh

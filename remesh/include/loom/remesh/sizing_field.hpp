@@ -1,0 +1,41 @@
+#pragma once
+// The sizing field on a cloth mesh (METHOD.md §2): per-face criterion tensors, their
+// combination and clamping, and area-weighted vertex tensors. CGAL-free header.
+#include <vector>
+
+#include "loom/remesh/obstacle_query.hpp"
+#include "loom/remesh/params.hpp"
+#include "loom/remesh/sizing_tensors.hpp"
+
+namespace loom::core {
+class ClothMesh;
+}
+
+namespace loom::remesh {
+
+// What the sizing field sees of the world besides the cloth.
+struct SizingContext {
+  std::vector<const ObstacleQuery*> obstacles;  // not owned
+  double repulsion_thickness = 0.005;           // m, the physics proximity thickness
+};
+
+// The unclamped criterion tensors of one face (m^-2); zero for a switched-off criterion.
+struct FaceSizingComponents {
+  Tensor2 curvature_dihedral = Tensor2::Zero();
+  Tensor2 curvature_normals = Tensor2::Zero();
+  Tensor2 compression = Tensor2::Zero();
+  Tensor2 velocity = Tensor2::Zero();
+  Tensor2 obstacle = Tensor2::Zero();
+  std::vector<Tensor2> enabled(const SizingCriteria& c) const;
+};
+
+// Components for every face, indexed by the face's raw index (removed faces hold zeros).
+std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& mesh, const SizingParams& p,
+                                                         const SizingContext& ctx = {});
+// Combines (tensor max or sum) and clamps the components of every face into face_sizing, then
+// sets every vertex's sizing to the area-weighted mean of its faces' tensors.
+void compute_sizing(core::ClothMesh& mesh, const SizingParams& p, const SizingContext& ctx = {});
+// Vertex sizing = material-area-weighted mean of the incident face tensors.
+void compute_vertex_sizing(core::ClothMesh& mesh);
+
+}  // namespace loom::remesh

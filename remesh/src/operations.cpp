@@ -1,0 +1,246 @@
+// The operations layer: split, flip, collapse with exact legality tests (METHOD.md §3).
+#include "loom/remesh/operations.hpp"
+
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <CGAL/boost/graph/iterator.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <vector>
+
+namespace loom::remesh {
+
+using core::EdgeId;
+using core::FaceId;
+using core::HalfedgeId;
+using core::Mesh;
+using core::Point2;
+using core::Point3;
+using core::Vector3;
+using core::VertexId;
+
+const char* to_string(OpStatus s) {
+  switch (s) {
+    case OpStatus::Done: return "done";
+    case OpStatus::BoundaryEdge: return "boundary_edge";
+    case OpStatus::DuplicateEdge: return "duplicate_edge";
+    case OpStatus::Inverted: return "inverted";
+    case OpStatus::Pinned: return "pinned";
+    case OpStatus::BoundaryVertex: return "boundary_vertex";
+    case OpStatus::BoundaryCorner: return "boundary_corner";
+    case OpStatus::LinkCondition: return "link_condition";
+    case OpStatus::LowAspect: return "low_aspect";
+    case OpStatus::EdgeTooLong: return "edge_too_long";
+    case OpStatus::Removed: return "removed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Eigen::Vector2d ev(const Point2& p) { return {p.x(), p.y()}; }
+Eigen::Vector3d ev(const Point3& p) { return {p.x(), p.y(), p.z()}; }
+Eigen::Vector3d ev(const Vector3& p) { return {p.x(), p.y(), p.z()}; }
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+bool on_boundary(const Mesh& m, VertexId v) {
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+    if (m.is_border(h) || m.is_border(m.opposite(h))) return true;
+  return false;
+}
+
+// Lumped mass of v with unit density: one third of each incident face's material area.
+double lumped_mass(const core::ClothMesh& cm, VertexId v) {
+  const Mesh& m = cm.mesh();
+  double mass = 0;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+    if (!m.is_border(h)) mass += cm.material_area(m.face(h)) / 3;
+  return mass;
+}
+
+}  // namespace
+
+double aspect_ratio(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  double A = 0.5 * cross(b - a, c - a);
+  double P = (b - a).norm() + (c - b).norm() + (a - c).norm();
+  return P > 0 ? 12 * std::sqrt(3.0) * A / (P * P) : 0.0;  // METHOD.md §3/§8, aspect 12√3A/P²
+}
+
+MeshOperations::MeshOperations(core::ClothMesh& mesh, const RemeshParams& params, AttributeTransfer transfer)
+    : mesh_(mesh), params_(params), transfer_(std::move(transfer)) {}
+
+double MeshOperations::edge_size(VertexId a, VertexId b) const {
+  Eigen::Vector2d d = ev(mesh_.u(a)) - ev(mesh_.u(b));
+  core::SizingTensor M = 0.5 * (mesh_.sizing(a) + mesh_.sizing(b));
+  return std::sqrt(std::max(0.0, d.dot(M * d)));  // METHOD.md §2, edge size
+}
+
+double MeshOperations::edge_size(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  return edge_size(m.source(h), m.target(h));
+}
+
+SplitResult MeshOperations::split(EdgeId e) {
+  Mesh& m = mesh_.mesh();
+  if (m.is_removed(e)) return {OpStatus::Removed, {}};
+  HalfedgeId h = m.halfedge(e);
+  const VertexId a = m.source(h), b = m.target(h);
+  const FaceId fh = m.face(h), fo = m.face(m.opposite(h));
+  const core::SizingTensor sh = fh == Mesh::null_face() ? core::SizingTensor::Zero() : mesh_.face_sizing(fh);
+  const core::SizingTensor so = fo == Mesh::null_face() ? core::SizingTensor::Zero() : mesh_.face_sizing(fo);
+
+  // CGAL 5.5 leaves the new vertex's point uninitialised and both faces as quads: set the
+  // point and every attribute at once, then split each quad.
+  HalfedgeId hnew = CGAL::Euler::split_edge(h, m);  // hnew: a -> w, h: w -> b
+  VertexId w = m.target(hnew);
+  const Point2 ua = mesh_.u(a), ub = mesh_.u(b);
+  mesh_.u(w) = Point2((ua.x() + ub.x()) / 2, (ua.y() + ub.y()) / 2);
+  mesh_.x(w) = CGAL::midpoint(mesh_.x(a), mesh_.x(b));
+  mesh_.x0(w) = CGAL::midpoint(mesh_.x0(a), mesh_.x0(b));
+  mesh_.velocity(w) = (mesh_.velocity(a) + mesh_.velocity(b)) / 2;
+  mesh_.set_pinned(w, false);
+  mesh_.sizing(w) = transfer_.metric ? transfer_.metric(ev(mesh_.u(w)))
+                                     : core::SizingTensor(0.5 * (mesh_.sizing(a) + mesh_.sizing(b)));
+
+  const HalfedgeId sides[2] = {hnew, m.opposite(h)};
+  const core::SizingTensor parent[2] = {sh, so};
+  for (int s = 0; s < 2; ++s) {
+    HalfedgeId q = sides[s];
+    if (m.is_border(q)) continue;
+    HalfedgeId diag = CGAL::Euler::split_face(q, m.next(m.next(q)), m);
+    mesh_.face_sizing(m.face(diag)) = parent[s];
+    mesh_.face_sizing(m.face(m.opposite(diag))) = parent[s];
+  }
+  return {OpStatus::Done, w};
+}
+
+bool MeshOperations::should_flip(EdgeId e) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(e) || m.is_border(e)) return false;
+  HalfedgeId h = m.halfedge(e);
+  // Face of h runs i -> j -> k counter-clockwise; l is across the edge.
+  VertexId i = m.source(h), j = m.target(h), k = m.target(m.next(h)),
+           l = m.target(m.next(m.opposite(h)));
+  Eigen::Vector2d ui = ev(mesh_.u(i)), uj = ev(mesh_.u(j)), uk = ev(mesh_.u(k)), ul = ev(mesh_.u(l));
+  core::SizingTensor M = (mesh_.sizing(i) + mesh_.sizing(j) + mesh_.sizing(k) + mesh_.sizing(l)) / 4;
+  Eigen::Vector2d a = uj - ul, b = ui - ul, c = ui - uk, d = uj - uk;
+  double ab = cross(a, b), cd = cross(c, d);
+  // METHOD.md §3, anisotropic Delaunay flip criterion with hysteresis ε.
+  return ab * c.dot(M * d) + a.dot(M * b) * cd < -params_.edge_flip_threshold * (ab + cd);
+}
+
+OpStatus MeshOperations::can_flip(EdgeId e) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(e)) return OpStatus::Removed;
+  if (m.is_border(e)) return OpStatus::BoundaryEdge;
+  HalfedgeId h = m.halfedge(e);
+  VertexId i = m.source(h), j = m.target(h), k = m.target(m.next(h)),
+           l = m.target(m.next(m.opposite(h)));
+  if (k == l || m.halfedge(k, l) != Mesh::null_halfedge()) return OpStatus::DuplicateEdge;
+  // New triangles (k, l, j) and (l, k, i), exact orientation in u.
+  if (CGAL::orientation(mesh_.u(k), mesh_.u(l), mesh_.u(j)) != CGAL::POSITIVE ||
+      CGAL::orientation(mesh_.u(l), mesh_.u(k), mesh_.u(i)) != CGAL::POSITIVE)
+    return OpStatus::Inverted;
+  return OpStatus::Done;
+}
+
+OpStatus MeshOperations::flip(EdgeId e) {
+  OpStatus s = can_flip(e);
+  if (s != OpStatus::Done) return s;
+  Mesh& m = mesh_.mesh();
+  HalfedgeId h = m.halfedge(e);
+  FaceId f0 = m.face(h), f1 = m.face(m.opposite(h));
+  core::SizingTensor mean = 0.5 * (mesh_.face_sizing(f0) + mesh_.face_sizing(f1));
+  CGAL::Euler::flip_edge(h, m);
+  mesh_.face_sizing(f0) = mean;
+  mesh_.face_sizing(f1) = mean;
+  return OpStatus::Done;
+}
+
+OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(h)) return OpStatus::Removed;
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  if (mesh_.pinned(v0)) return OpStatus::Pinned;
+  if (on_boundary(m, v0)) {
+    if (!m.is_border(m.edge(h))) return OpStatus::BoundaryVertex;
+    // v0 may go only where the boundary is straight: its two boundary neighbours and v0
+    // collinear (exact), so the boundary polyline keeps its shape.
+    HalfedgeId b = m.is_border(h) ? h : m.opposite(h);  // border halfedge along the edge
+    VertexId p = m.source(b) == v0 ? m.source(m.prev(b)) : m.target(m.next(b));
+    if (CGAL::orientation(mesh_.u(p), mesh_.u(v0), mesh_.u(v1)) != CGAL::COLLINEAR)
+      return OpStatus::BoundaryCorner;
+  }
+  if (!CGAL::Euler::does_satisfy_link_condition(m.edge(h), m)) return OpStatus::LinkCondition;
+
+  const FaceId fa = m.face(h), fb = m.face(m.opposite(h));
+  const VertexId k = m.is_border(h) ? Mesh::null_vertex() : m.target(m.next(h));
+  const VertexId l = m.is_border(m.opposite(h)) ? Mesh::null_vertex() : m.target(m.next(m.opposite(h)));
+  const double limit = 1 - params_.collapse_hysteresis;
+  OpStatus worst = OpStatus::Done;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+    // Every face around v0 but the two on the edge survives with v0 replaced by v1.
+    VertexId w = m.source(g);
+    if (w != v1 && w != k && w != l && edge_size(v1, w) > limit) worst = OpStatus::EdgeTooLong;
+    if (m.is_border(g)) continue;
+    FaceId f = m.face(g);
+    if (f == fa || f == fb) continue;
+    auto vs = mesh_.face_vertices(f);
+    std::array<Point2, 3> us;
+    for (int c = 0; c < 3; ++c) us[c] = mesh_.u(vs[c] == v0 ? v1 : vs[c]);
+    if (CGAL::orientation(us[0], us[1], us[2]) != CGAL::POSITIVE) return OpStatus::Inverted;
+    if (aspect_ratio(ev(us[0]), ev(us[1]), ev(us[2])) < params_.sizing.aspect_min) worst = OpStatus::LowAspect;
+  }
+  return worst;
+}
+
+CollapseResult MeshOperations::collapse(HalfedgeId h) {
+  OpStatus s = can_collapse(h);
+  if (s != OpStatus::Done) return {s, {}};
+  Mesh& m = mesh_.mesh();
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  const Point2 u1 = mesh_.u(v1);
+  const Point3 x1 = mesh_.x(v1), x01 = mesh_.x0(v1);
+  const Vector3 vel1 = mesh_.velocity(v1);
+  const bool pin1 = mesh_.pinned(v1);
+  const core::SizingTensor M1 = mesh_.sizing(v1);
+
+  // Momentum before, over v0 and its neighbours (faces elsewhere do not change).
+  std::vector<VertexId> ring;
+  Eigen::Vector3d momentum_before = Eigen::Vector3d::Zero();
+  if (transfer_.conserve_momentum) {
+    momentum_before += lumped_mass(mesh_, v0) * ev(mesh_.velocity(v0));
+    for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+      VertexId w = m.source(g);
+      momentum_before += lumped_mass(mesh_, w) * ev(mesh_.velocity(w));
+      if (w != v1) ring.push_back(w);
+    }
+  }
+
+  VertexId r = CGAL::Euler::collapse_edge(m.edge(h), m);
+  mesh_.u(r) = u1;
+  mesh_.x(r) = x1;
+  mesh_.x0(r) = x01;
+  mesh_.velocity(r) = vel1;
+  mesh_.set_pinned(r, pin1);
+  mesh_.sizing(r) = M1;
+
+  if (transfer_.conserve_momentum) {
+    ring.push_back(r);
+    Eigen::Vector3d momentum_after = Eigen::Vector3d::Zero();
+    double mass = 0;
+    for (VertexId w : ring) {
+      double mw = lumped_mass(mesh_, w);
+      momentum_after += mw * ev(mesh_.velocity(w));
+      mass += mw;
+    }
+    if (mass > 0) {
+      Eigen::Vector3d dv = (momentum_before - momentum_after) / mass;
+      for (VertexId w : ring) mesh_.velocity(w) = mesh_.velocity(w) + Vector3(dv.x(), dv.y(), dv.z());
+    }
+  }
+  return {OpStatus::Done, r};
+}
+
+}  // namespace loom::remesh

@@ -1,0 +1,157 @@
+// The remesher: flip pass, split loop, collapse loop (METHOD.md §3).
+#include "loom/remesh/remesher.hpp"
+
+#include <CGAL/boost/graph/iterator.h>
+
+#include <algorithm>
+#include <tuple>
+#include <vector>
+
+#include "loom/remesh/operations.hpp"
+
+namespace loom::remesh {
+
+using core::EdgeId;
+using core::FaceId;
+using core::HalfedgeId;
+using core::Mesh;
+using core::VertexId;
+
+namespace {
+
+// Stable key of an edge: its vertex indices, smaller first.
+std::pair<std::uint32_t, std::uint32_t> edge_key(const Mesh& m, EdgeId e) {
+  std::uint32_t a = m.vertex(e, 0).idx(), b = m.vertex(e, 1).idx();
+  return {std::min(a, b), std::max(a, b)};
+}
+
+// Flips in rounds of independent edges (no two share a face) among the edges of `active`
+// faces, until none wants to flip or the round cap is reached. Returns the number of flips.
+long flip_edges(MeshOperations& ops, std::vector<FaceId> active) {
+  Mesh& m = ops.mesh().mesh();
+  const long cap = static_cast<long>(ops.params().flip_round_factor * m.number_of_vertices()) + 1;
+  long flips = 0;
+  std::vector<char> used;
+  for (long round = 0; round < cap && !active.empty(); ++round) {
+    std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, EdgeId>> cands;
+    for (FaceId f : active) {
+      if (m.is_removed(f)) continue;
+      for (HalfedgeId h : CGAL::halfedges_around_face(m.halfedge(f), m)) {
+        EdgeId e = m.edge(h);
+        if (ops.should_flip(e)) cands.push_back({edge_key(m, e), e});
+      }
+    }
+    std::sort(cands.begin(), cands.end());
+    cands.erase(std::unique(cands.begin(), cands.end()), cands.end());
+    used.assign(m.num_faces(), 0);
+    std::vector<FaceId> next;
+    for (const auto& c : cands) {
+      HalfedgeId h = m.halfedge(c.second);
+      FaceId f0 = m.face(h), f1 = m.face(m.opposite(h));
+      if (used[f0.idx()] || used[f1.idx()]) continue;
+      if (!ops.should_flip(c.second) || ops.flip(c.second) != OpStatus::Done) continue;
+      used[f0.idx()] = used[f1.idx()] = 1;
+      next.push_back(f0);
+      next.push_back(f1);
+      ++flips;
+    }
+    std::sort(next.begin(), next.end());
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+    active.swap(next);
+  }
+  return flips;
+}
+
+std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
+  std::vector<FaceId> fs;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+    if (!m.is_border(h)) fs.push_back(m.face(h));
+  std::sort(fs.begin(), fs.end());
+  return fs;
+}
+
+RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer) {
+  MeshOperations ops(cm, params, std::move(transfer));
+  Mesh& m = cm.mesh();
+  RemeshStats st;
+  {
+    std::vector<FaceId> all(m.faces().begin(), m.faces().end());
+    st.flips += flip_edges(ops, all);  // METHOD.md §3 step 2
+  }
+  // Split loop: invalid edges by decreasing size, ties by vertex indices (§3 step 3).
+  for (; st.split_rounds < params.split_rounds_max; ++st.split_rounds) {
+    std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> invalid;
+    for (EdgeId e : m.edges()) {
+      double s = ops.edge_size(m.halfedge(e));
+      if (s > 1) {
+        auto k = edge_key(m, e);
+        invalid.emplace_back(-s, k.first, k.second);
+      }
+    }
+    if (invalid.empty()) {
+      st.split_converged = true;
+      break;
+    }
+    std::sort(invalid.begin(), invalid.end());
+    for (const auto& [neg_s, a, b] : invalid) {
+      HalfedgeId h = m.halfedge(VertexId(a), VertexId(b));
+      if (h == Mesh::null_halfedge() || ops.edge_size(h) <= 1) continue;
+      SplitResult r = ops.split(m.edge(h));
+      if (r.status != OpStatus::Done) continue;
+      ++st.splits;
+      st.flips += flip_edges(ops, faces_around(m, r.vertex));
+    }
+  }
+  // Collapse loop: scan faces, try each edge in either direction, take the first legal
+  // collapse, flip locally (§3 step 4).
+  for (; st.collapse_rounds < params.collapse_rounds_max; ++st.collapse_rounds) {
+    bool any = false;
+    const std::size_t nf = m.num_faces();
+    for (std::size_t fi = 0; fi < nf; ++fi) {
+      FaceId f(static_cast<core::Mesh::size_type>(fi));
+      if (m.is_removed(f)) continue;
+      HalfedgeId h0 = m.halfedge(f), h = h0;
+      bool done = false;
+      for (int k = 0; k < 3 && !done; ++k, h = m.next(h)) {
+        for (HalfedgeId g : {h, m.opposite(h)}) {
+          CollapseResult r = ops.collapse(g);
+          if (r.status != OpStatus::Done) continue;
+          ++st.collapses;
+          st.flips += flip_edges(ops, faces_around(m, r.survivor));
+          done = any = true;
+          break;
+        }
+      }
+    }
+    if (!any) {
+      st.collapse_converged = true;
+      break;
+    }
+  }
+  cm.collect_garbage();
+  return st;
+}
+
+}  // namespace
+
+void apply_metric(core::ClothMesh& cm, const MetricField& metric) {
+  for (VertexId v : cm.mesh().vertices())
+    cm.sizing(v) = metric(Eigen::Vector2d(cm.u(v).x(), cm.u(v).y()));
+}
+
+RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const SizingContext& ctx) {
+  compute_sizing(cm, params.sizing, ctx);  // METHOD.md §3 step 1
+  AttributeTransfer t;
+  t.conserve_momentum = params.conserve_momentum;
+  return run_remesh(cm, params, t);
+}
+
+RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const MetricField& metric) {
+  apply_metric(cm, metric);
+  AttributeTransfer t;
+  t.metric = metric;
+  t.conserve_momentum = params.conserve_momentum;
+  return run_remesh(cm, params, t);
+}
+
+}  // namespace loom::remesh

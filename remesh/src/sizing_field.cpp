@@ -1,0 +1,137 @@
+// The sizing field on a cloth mesh: gathers each face's data and calls the kernels of
+// sizing_tensors.hpp (METHOD.md §2).
+#include "loom/remesh/sizing_field.hpp"
+
+#include <CGAL/boost/graph/iterator.h>
+
+#include <cmath>
+
+#include "loom/core/cloth_mesh.hpp"
+
+namespace loom::remesh {
+
+using core::FaceId;
+using core::HalfedgeId;
+using core::Mesh;
+using core::VertexId;
+
+namespace {
+
+Eigen::Vector2d ev(const core::Point2& p) { return {p.x(), p.y()}; }
+Eigen::Vector3d ev(const core::Point3& p) { return {p.x(), p.y(), p.z()}; }
+Eigen::Vector3d ev(const core::Vector3& p) { return {p.x(), p.y(), p.z()}; }
+
+Eigen::Vector3d face_normal_area(const core::ClothMesh& cm, FaceId f) {  // 2 × world area × n
+  auto vs = cm.face_vertices(f);
+  return (ev(cm.x(vs[1])) - ev(cm.x(vs[0]))).cross(ev(cm.x(vs[2])) - ev(cm.x(vs[0])));
+}
+
+// Signed world dihedral angle across the edge of halfedge h (0 on the boundary).
+double dihedral_angle(const core::ClothMesh& cm, HalfedgeId h) {
+  const Mesh& m = cm.mesh();
+  if (m.is_border(h) || m.is_border(m.opposite(h))) return 0.0;
+  Eigen::Vector3d n0 = face_normal_area(cm, m.face(h)), n1 = face_normal_area(cm, m.face(m.opposite(h)));
+  if (n0.norm() == 0 || n1.norm() == 0) return 0.0;
+  n0.normalize();
+  n1.normalize();
+  Eigen::Vector3d e = ev(cm.x(m.target(h))) - ev(cm.x(m.source(h)));
+  if (e.norm() == 0) return 0.0;
+  return std::atan2(n0.cross(n1).dot(e.normalized()), n0.dot(n1));
+}
+
+}  // namespace
+
+std::vector<Tensor2> FaceSizingComponents::enabled(const SizingCriteria& c) const {
+  std::vector<Tensor2> out;
+  if (c.curvature_dihedral) out.push_back(curvature_dihedral);
+  if (c.curvature_normals) out.push_back(curvature_normals);
+  if (c.compression) out.push_back(compression);
+  if (c.velocity) out.push_back(velocity);
+  if (c.obstacle) out.push_back(obstacle);
+  return out;
+}
+
+std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& cm, const SizingParams& p,
+                                                         const SizingContext& ctx) {
+  const Mesh& m = cm.mesh();
+  // Unit vertex normals: area-weighted mean of the incident face normals.
+  std::vector<Eigen::Vector3d> vn(m.num_vertices(), Eigen::Vector3d::Zero());
+  for (FaceId f : m.faces()) {
+    Eigen::Vector3d n = face_normal_area(cm, f);
+    for (VertexId v : cm.face_vertices(f)) vn[v.idx()] += n;
+  }
+  for (auto& n : vn)
+    if (n.norm() > 0) n.normalize();
+
+  const double reach = p.obstacle_distance_factor * ctx.repulsion_thickness;
+  std::vector<FaceSizingComponents> out(m.num_faces());
+  for (FaceId f : m.faces()) {
+    auto vs = cm.face_vertices(f);
+    MaterialTriangle t;
+    std::array<Eigen::Vector3d, 3> x, v, n;
+    for (int k = 0; k < 3; ++k) {
+      t.u[k] = ev(cm.u(vs[k]));
+      x[k] = ev(cm.x(vs[k]));
+      v[k] = ev(cm.velocity(vs[k]));
+      n[k] = vn[vs[k].idx()];
+    }
+    FaceSizingComponents& c = out[f.idx()];
+    if (!(t.area() > 0)) continue;
+    Mat32 grad_n = material_gradient(t, n);
+    if (p.criteria.curvature_dihedral) {
+      // Edge k is opposite vertex k: the halfedge from vs[k+1] to vs[k+2].
+      std::array<double, 3> theta{};
+      HalfedgeId h = m.halfedge(f);  // target vs[0]; next targets vs[1], then vs[2]
+      for (int k = 0; k < 3; ++k) {
+        HalfedgeId g = h;
+        while (!(m.source(g) == vs[(k + 1) % 3] && m.target(g) == vs[(k + 2) % 3])) g = m.next(g);
+        theta[k] = dihedral_angle(cm, g);
+      }
+      c.curvature_dihedral = curvature_dihedral_tensor(t, theta, p.refine_angle);
+    }
+    if (p.criteria.curvature_normals) c.curvature_normals = curvature_normals_tensor(t, n, p.refine_angle);
+    if (p.criteria.compression)
+      c.compression = compression_tensor(material_gradient(t, x), grad_n, p.refine_compression);
+    if (p.criteria.velocity) c.velocity = velocity_tensor(material_gradient(t, v), p.refine_velocity);
+    if (p.criteria.obstacle && !ctx.obstacles.empty()) {
+      Tensor2 sum = Tensor2::Zero();
+      for (int k = 0; k < 3; ++k) {
+        // Nearest obstacle point over every obstacle within reach of this vertex.
+        std::optional<Eigen::Vector3d> best;
+        for (const ObstacleQuery* o : ctx.obstacles) {
+          auto q = o->nearest_point(x[k], reach);
+          if (q && (!best || (x[k] - *q).norm() < (x[k] - *best).norm())) best = q;
+        }
+        if (!best || (x[k] - *best).norm() == 0) continue;
+        Eigen::Vector3d nrm = (x[k] - *best).normalized();
+        sum += obstacle_vertex_tensor(t, x, k, *best, nrm);
+      }
+      c.obstacle = sum / 3;  // METHOD.md §2, obstacle term: (1/3) Σ_v
+    }
+  }
+  return out;
+}
+
+void compute_vertex_sizing(core::ClothMesh& cm) {
+  const Mesh& m = cm.mesh();
+  for (VertexId v : m.vertices()) {
+    Tensor2 sum = Tensor2::Zero();
+    double area = 0;
+    for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
+      if (m.is_border(h)) continue;
+      double a = cm.material_area(m.face(h));
+      sum += a * cm.face_sizing(m.face(h));
+      area += a;
+    }
+    cm.sizing(v) = area > 0 ? Tensor2(sum / area) : Tensor2::Zero();  // METHOD.md §2, vertex tensor
+  }
+}
+
+void compute_sizing(core::ClothMesh& cm, const SizingParams& p, const SizingContext& ctx) {
+  auto comps = face_sizing_components(cm, p, ctx);
+  for (FaceId f : cm.mesh().faces())
+    cm.face_sizing(f) = clamp_tensor(combine_tensors(comps[f.idx()].enabled(p.criteria), p.combine), p);
+  compute_vertex_sizing(cm);
+}
+
+}  // namespace loom::remesh

@@ -1,0 +1,308 @@
+// The operations layer: split, flip (sign convention), collapse rules, attribute transfer.
+#include <gtest/gtest.h>
+
+#include <CGAL/boost/graph/Euler_operations.h>
+
+#include <random>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/core/invariants.hpp"
+#include "loom/core/sheet.hpp"
+#include "loom/remesh/operations.hpp"
+#include "test_support.hpp"
+
+using namespace loom;
+using namespace loom::remesh;
+using core::ClothMesh;
+using core::HalfedgeId;
+using core::Mesh;
+using core::VertexId;
+
+namespace {
+
+ClothMesh sheet(int n, core::DiagonalPattern p = core::DiagonalPattern::Alternating) {
+  core::SheetSpec s;
+  s.nx = s.ny = n;
+  s.pattern = p;
+  return core::build_cloth_mesh(core::make_sheet(s));
+}
+
+VertexId vertex_at(const ClothMesh& m, double x, double y) {
+  for (VertexId v : m.mesh().vertices())
+    if (m.u(v).x() == x && m.u(v).y() == y) return v;
+  ADD_FAILURE() << "no vertex at " << x << ", " << y;
+  return VertexId();
+}
+
+void set_sizing(ClothMesh& m, const core::SizingTensor& M) {
+  for (VertexId v : m.mesh().vertices()) m.sizing(v) = M;
+}
+
+// Two triangles (i, j, k) and (j, i, l) sharing edge i-j; `reverse` adds them in the other
+// order so that the edge's first halfedge points the other way.
+ClothMesh pair(Eigen::Vector2d k, Eigen::Vector2d l, bool reverse) {
+  core::TriangleSoup s;
+  s.u = {{0, 0}, {2, 0}, k, l};
+  for (auto& u : s.u) s.x.emplace_back(u.x(), u.y(), 0);
+  s.tris = {{0, 1, 2}, {1, 0, 3}};
+  if (reverse) std::swap(s.tris[0], s.tris[1]);
+  return core::build_cloth_mesh(s);
+}
+
+core::EdgeId shared_edge(const ClothMesh& m) {
+  for (core::EdgeId e : m.mesh().edges())
+    if (!m.mesh().is_border(e)) return e;
+  return core::EdgeId();
+}
+
+Eigen::Vector3d total_momentum(const ClothMesh& cm) {
+  const Mesh& m = cm.mesh();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (core::FaceId f : m.faces())
+    for (VertexId v : cm.face_vertices(f)) {
+      auto vel = cm.velocity(v);
+      p += cm.material_area(f) / 3 * Eigen::Vector3d(vel.x(), vel.y(), vel.z());
+    }
+  return p;
+}
+
+}  // namespace
+
+TEST(Split, InteriorEdgeSplitsBothFacesAndAveragesAttributes) {
+  ClothMesh m = sheet(2);
+  auto ref = core::make_reference(m);
+  VertexId a = vertex_at(m, 0.5, 0.5), b = vertex_at(m, 1.0, 0.5);
+  m.velocity(a) = core::Vector3(1, 2, 3);
+  m.velocity(b) = core::Vector3(3, 0, -1);
+  m.x(b) = core::Point3(1.0, 0.5, 0.2);
+  m.sizing(a) = core::SizingTensor::Identity();
+  m.sizing(b) = 3 * core::SizingTensor::Identity();
+  HalfedgeId h = m.mesh().halfedge(a, b);
+  ASSERT_NE(h, Mesh::null_halfedge());
+  const auto V = m.num_vertices(), E = m.num_edges(), F = m.num_faces();
+  MeshOperations ops(m, RemeshParams{});
+  SplitResult r = ops.split(m.mesh().edge(h));
+  ASSERT_EQ(r.status, OpStatus::Done);
+  EXPECT_EQ(m.num_vertices(), V + 1);
+  EXPECT_EQ(m.num_edges(), E + 3);
+  EXPECT_EQ(m.num_faces(), F + 2);
+  EXPECT_EQ(m.u(r.vertex), core::Point2(0.75, 0.5));
+  EXPECT_EQ(m.x(r.vertex), core::Point3(0.75, 0.5, 0.1));
+  EXPECT_EQ(m.velocity(r.vertex), core::Vector3(2, 1, 1));
+  EXPECT_TRUE(m.sizing(r.vertex).isApprox(2 * core::SizingTensor::Identity()));
+  EXPECT_FALSE(m.pinned(r.vertex));
+  EXPECT_EQ(m.mesh().degree(r.vertex), 4u);
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+}
+
+TEST(Split, BoundaryEdgeSplitsItsOneFace) {
+  ClothMesh m = sheet(2);
+  auto ref = core::make_reference(m);
+  HalfedgeId h = m.mesh().halfedge(vertex_at(m, 0, 0), vertex_at(m, 0.5, 0));
+  const auto V = m.num_vertices(), E = m.num_edges(), F = m.num_faces();
+  AttributeTransfer t;
+  t.metric = uniform_metric(0.25);
+  MeshOperations ops(m, RemeshParams{}, t);
+  SplitResult r = ops.split(m.mesh().edge(h));
+  ASSERT_EQ(r.status, OpStatus::Done);
+  EXPECT_EQ(m.num_vertices(), V + 1);
+  EXPECT_EQ(m.num_edges(), E + 2);
+  EXPECT_EQ(m.num_faces(), F + 1);
+  EXPECT_EQ(m.mesh().degree(r.vertex), 3u);
+  EXPECT_TRUE(m.sizing(r.vertex).isApprox(16 * core::SizingTensor::Identity()));  // metric at u
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+}
+
+// METHOD.md §3 sign convention: a skinny pair flips, a Delaunay pair does not, whichever way
+// the edge's first halfedge points.
+TEST(Flip, DelaunayTestSignConventionForBothEdgeOrientations) {
+  int orientations_seen[2] = {0, 0};
+  for (bool reverse : {false, true}) {
+    ClothMesh skinny = pair({1, 0.1}, {1, -0.1}, reverse);
+    ClothMesh fat = pair({1, 1.5}, {1, -1.5}, reverse);
+    for (ClothMesh* m : {&skinny, &fat}) set_sizing(*m, core::SizingTensor::Identity());
+    core::EdgeId es = shared_edge(skinny), ef = shared_edge(fat);
+    orientations_seen[skinny.mesh().source(skinny.mesh().halfedge(es)).idx() == 0]++;
+    MeshOperations ops_s(skinny, RemeshParams{}), ops_f(fat, RemeshParams{});
+    EXPECT_TRUE(ops_s.should_flip(es)) << "reverse " << reverse;
+    EXPECT_FALSE(ops_f.should_flip(ef)) << "reverse " << reverse;
+    EXPECT_EQ(ops_s.flip(es), OpStatus::Done);
+    EXPECT_FALSE(ops_s.should_flip(es)) << "the flipped pair is Delaunay";
+    auto rep = core::check_invariants(skinny);
+    EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+    // The new diagonal joins k and l.
+    EXPECT_NE(skinny.mesh().halfedge(VertexId(2), VertexId(3)), Mesh::null_halfedge());
+  }
+  EXPECT_EQ(orientations_seen[0], 1);
+  EXPECT_EQ(orientations_seen[1], 1);
+}
+
+TEST(Flip, UsesTheAveragedMetric) {
+  // Euclidean-skinny, but squeezing u_x by 20 makes the pair Delaunay in the metric.
+  ClothMesh m = pair({1, 0.1}, {1, -0.1}, false);
+  core::SizingTensor M = Eigen::Vector2d(0.05 * 0.05, 1).asDiagonal();
+  set_sizing(m, M);
+  MeshOperations ops(m, RemeshParams{});
+  EXPECT_FALSE(ops.should_flip(shared_edge(m)));
+  set_sizing(m, core::SizingTensor::Identity());
+  EXPECT_TRUE(ops.should_flip(shared_edge(m)));
+}
+
+TEST(Flip, HysteresisKeepsACocircularPair) {
+  // A square: the opposite angles sum to exactly π; with ε > 0 it never flips.
+  ClothMesh m = pair({1, 1}, {1, -1}, false);
+  set_sizing(m, core::SizingTensor::Identity());
+  MeshOperations ops(m, RemeshParams{});
+  EXPECT_FALSE(ops.should_flip(shared_edge(m)));
+  RemeshParams p;
+  p.edge_flip_threshold = -0.01;  // negative ε would flip it: the threshold is what decides
+  MeshOperations ops2(m, p);
+  EXPECT_TRUE(ops2.should_flip(shared_edge(m)));
+}
+
+TEST(Flip, RefusesBoundaryDuplicateAndInverted) {
+  ClothMesh m = sheet(2);
+  MeshOperations ops(m, RemeshParams{});
+  HalfedgeId b = m.mesh().halfedge(vertex_at(m, 0, 0), vertex_at(m, 0.5, 0));
+  EXPECT_EQ(ops.flip(m.mesh().edge(b)), OpStatus::BoundaryEdge);
+  EXPECT_FALSE(ops.should_flip(m.mesh().edge(b)));
+  // Non-convex quad: flipping would invert a triangle.
+  ClothMesh dart = pair({1, 0.2}, {-1, -0.1}, false);
+  EXPECT_EQ(MeshOperations(dart, RemeshParams{}).flip(shared_edge(dart)), OpStatus::Inverted);
+  // A valence-3 vertex: flipping one of its edges would duplicate an existing edge.
+  core::TriangleSoup s;
+  s.u = {{0, 0}, {1, 0}, {0, 1}, {0.3, 0.3}};
+  for (auto& u : s.u) s.x.emplace_back(u.x(), u.y(), 0);
+  s.tris = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+  ClothMesh fan = core::build_cloth_mesh(s);
+  HalfedgeId h = fan.mesh().halfedge(VertexId(0), VertexId(3));
+  const auto E = fan.num_edges();
+  EXPECT_EQ(MeshOperations(fan, RemeshParams{}).flip(fan.mesh().edge(h)), OpStatus::DuplicateEdge);
+  EXPECT_EQ(fan.num_edges(), E);
+  EXPECT_TRUE(core::check_invariants(fan).ok());
+}
+
+TEST(Collapse, InteriorCollapseKeepsTargetAttributes) {
+  ClothMesh m = sheet(4);
+  auto ref = core::make_reference(m);
+  VertexId v0 = vertex_at(m, 0.5, 0.5), v1 = vertex_at(m, 0.5, 0.75);
+  m.velocity(v1) = core::Vector3(0, 0, 7);
+  HalfedgeId h = m.mesh().halfedge(v0, v1);
+  ASSERT_NE(h, Mesh::null_halfedge());
+  const auto V = m.num_vertices(), F = m.num_faces();
+  MeshOperations ops(m, RemeshParams{});
+  CollapseResult r = ops.collapse(h);
+  ASSERT_EQ(r.status, OpStatus::Done);
+  EXPECT_EQ(m.num_vertices(), V - 1);
+  EXPECT_EQ(m.num_faces(), F - 2);
+  EXPECT_EQ(m.u(r.survivor), core::Point2(0.5, 0.75));
+  EXPECT_EQ(m.velocity(r.survivor), core::Vector3(0, 0, 7));
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+}
+
+TEST(Collapse, RefusalsLeaveTheMeshUnchanged) {
+  ClothMesh m = sheet(4);
+  MeshOperations ops(m, RemeshParams{});
+  const auto V = m.num_vertices();
+  // Pinned vertex kept; the other direction is allowed.
+  VertexId p = vertex_at(m, 0.5, 0.5), q = vertex_at(m, 0.75, 0.5);
+  m.set_pinned(p, true);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(p, q)), OpStatus::Pinned);
+  EXPECT_EQ(ops.collapse(m.mesh().halfedge(p, q)).status, OpStatus::Pinned);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(q, p)), OpStatus::Done);
+  // Boundary vertex along an interior edge.
+  VertexId b = vertex_at(m, 0.5, 0.0), i = vertex_at(m, 0.5, 0.25);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(b, i)), OpStatus::BoundaryVertex);
+  // Corner along a boundary edge; a straight-boundary vertex is allowed.
+  VertexId c = vertex_at(m, 0.0, 0.0), n = vertex_at(m, 0.25, 0.0);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(c, n)), OpStatus::BoundaryCorner);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(n, c)), OpStatus::Done);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(b, n)), OpStatus::Done);
+  // New edges too long in the metric.
+  set_sizing(m, core::SizingTensor::Identity() * 1e4);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(q, p)), OpStatus::EdgeTooLong);
+  EXPECT_EQ(m.num_vertices(), V);
+  EXPECT_TRUE(core::check_invariants(m).ok());
+}
+
+TEST(Collapse, AspectFloorIsTheParameter) {
+  ClothMesh m = sheet(4);
+  VertexId q = vertex_at(m, 0.75, 0.5), p = vertex_at(m, 0.5, 0.5);
+  HalfedgeId h = m.mesh().halfedge(q, p);
+  RemeshParams strict;
+  strict.sizing.aspect_min = 0.9;
+  EXPECT_EQ(MeshOperations(m, strict).can_collapse(h), OpStatus::LowAspect);
+  EXPECT_EQ(MeshOperations(m, RemeshParams{}).can_collapse(h), OpStatus::Done);
+}
+
+TEST(Collapse, ExactOrientationRefusesAnInvertingCollapse) {
+  core::SheetSpec s;
+  s.nx = s.ny = 2;
+  s.pattern = core::DiagonalPattern::Uniform;
+  core::TriangleSoup soup = core::make_sheet(s);
+  soup.u[1] = {0.3, 0.2};  // pull (0.5, 0) inwards: collapsing the centre to (0,0) inverts a face
+  soup.x[1] = {0.3, 0.2, 0};
+  ClothMesh m = core::build_cloth_mesh(soup);
+  VertexId c = vertex_at(m, 0.5, 0.5), o = vertex_at(m, 0, 0);
+  HalfedgeId h = m.mesh().halfedge(c, o);
+  ASSERT_NE(h, Mesh::null_halfedge());
+  RemeshParams p;
+  p.sizing.aspect_min = 1e-6;
+  MeshOperations ops(m, p);
+  EXPECT_EQ(ops.can_collapse(h), OpStatus::Inverted);
+}
+
+TEST(Collapse, LinkConditionRefusal) {
+  // Random legal flips create configurations where two neighbours share a third neighbour
+  // without a face: find one and check it is refused by the link condition.
+  std::uint64_t seed = test::test_seed(7);
+  std::cout << "seed " << seed << "\n";
+  ClothMesh m = sheet(6);
+  MeshOperations ops(m, RemeshParams{});
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, m.mesh().num_edges() - 1);
+  for (int i = 0; i < 300; ++i) ops.flip(core::EdgeId(static_cast<Mesh::size_type>(pick(rng))));
+  int found = 0;
+  const auto V = m.num_vertices();
+  for (HalfedgeId h : m.mesh().halfedges()) {
+    if (ops.can_collapse(h) != OpStatus::LinkCondition) continue;
+    EXPECT_FALSE(CGAL::Euler::does_satisfy_link_condition(m.mesh().edge(h), m.mesh()));
+    EXPECT_EQ(ops.collapse(h).status, OpStatus::LinkCondition);
+    ++found;
+  }
+  EXPECT_GT(found, 0);
+  EXPECT_EQ(m.num_vertices(), V);
+  EXPECT_TRUE(core::check_invariants(m).ok());
+}
+
+TEST(Collapse, MomentumCorrectionConservesMomentum) {
+  std::uint64_t seed = test::test_seed(11);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  for (bool conserve : {false, true}) {
+    ClothMesh m = sheet(4);
+    std::mt19937_64 r2 = rng;
+    for (VertexId v : m.mesh().vertices()) m.velocity(v) = core::Vector3(d(r2), d(r2), d(r2));
+    Eigen::Vector3d before = total_momentum(m);
+    AttributeTransfer t;
+    t.conserve_momentum = conserve;
+    MeshOperations ops(m, RemeshParams{}, t);
+    ASSERT_EQ(ops.collapse(m.mesh().halfedge(vertex_at(m, 0.5, 0.5), vertex_at(m, 0.75, 0.5))).status,
+              OpStatus::Done);
+    double change = (total_momentum(m) - before).norm();
+    if (conserve)
+      EXPECT_LT(change, 1e-12);
+    else
+      EXPECT_GT(change, 1e-4) << "guard: without the correction a collapse changes momentum";
+  }
+}
+
+TEST(Operations, StatusNames) {
+  EXPECT_STREQ(to_string(OpStatus::Done), "done");
+  EXPECT_STREQ(to_string(OpStatus::LinkCondition), "link_condition");
+  EXPECT_STREQ(to_string(OpStatus::EdgeTooLong), "edge_too_long");
+}

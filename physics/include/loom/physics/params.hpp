@@ -30,6 +30,8 @@ struct IntegratorParams {
   double cg_tolerance = 1e-8;      // relative residual
   int cg_max_iterations = 1000;
   double handle_stiffness = 1e4;   // N/m, springs to scripted targets
+  // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
+  double singular_pivot_ratio = 1e-14;
 };
 
 // The augmented-Lagrangian solver (METHOD.md §6).
@@ -39,6 +41,9 @@ struct ConstraintSolverParams {
   int inner_iterations = 100;      // minimiser iterations per update
   double tolerance = 1e-6;         // constraint violation accepted (units of g)
   double gradient_tolerance = 1e-10;  // inner minimiser stop
+  int lbfgs_memory = 10;           // L-BFGS correction pairs
+  double armijo = 1e-4;            // sufficient-decrease constant of the backtracking line search
+  int line_search_steps = 40;      // step halvings before the line search gives up
 };
 
 // Collisions (METHOD.md §5).
@@ -81,6 +86,8 @@ void visit(V& v, IntegratorParams& p) {
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
   v.field("handle_stiffness", p.handle_stiffness, core::Range::positive(), "N/m", "soft handle springs");
+  v.field("singular_pivot_ratio", p.singular_pivot_ratio, core::Range::positive(), "",
+          "smallest/largest LDLT pivot below which the system is singular");
 }
 
 template <class V>
@@ -90,6 +97,9 @@ void visit(V& v, ConstraintSolverParams& p) {
   v.field("inner_iterations", p.inner_iterations, core::Range::at_least(1), "", "inner iterations");
   v.field("tolerance", p.tolerance, core::Range::positive(), "", "accepted constraint violation");
   v.field("gradient_tolerance", p.gradient_tolerance, core::Range::positive(), "", "inner stop");
+  v.field("lbfgs_memory", p.lbfgs_memory, core::Range::at_least(1), "", "L-BFGS correction pairs");
+  v.field("armijo", p.armijo, core::Range::open_closed(0, 0.5), "", "line-search sufficient decrease");
+  v.field("line_search_steps", p.line_search_steps, core::Range::at_least(1), "", "line-search halvings");
 }
 
 template <class V>

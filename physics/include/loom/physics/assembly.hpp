@@ -1,0 +1,58 @@
+#pragma once
+// One assembly routine for every energy of METHOD.md §4: stretching (per face), bending (per
+// hinge), gravity, wind (per face, explicit) and handle springs (per handle vertex). It sums
+// energies, forces and, when a matrix is given, the scaled element Hessians into the fixed
+// sparsity pattern, plus the product of those Hessians with a velocity (for damping terms).
+#include <Eigen/Core>
+#include <vector>
+
+#include "loom/physics/energies/external.hpp"
+#include "loom/physics/state.hpp"
+#include "loom/physics/system_matrix.hpp"
+
+namespace loom::physics {
+
+// What acts on the cloth during one step besides its own elasticity.
+struct ExternalForces {
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2
+  Wind wind;
+  // Soft handles: k handle vertices pulled towards k x 3 targets (m) with `handle_stiffness`.
+  std::vector<int> handle_vertices;
+  MatX3 handle_targets;
+  double handle_stiffness = 0.0;  // N/m
+};
+
+// Which terms are summed (tests switch them one by one).
+struct EnergyTerms {
+  bool stretching = true, bending = true, gravity = true, wind = true, handles = true;
+};
+
+struct AssemblyOptions {
+  EnergyTerms terms;
+  bool project_psd = true;        // eigen-clamp each element Hessian
+  // Matrix += mass_scale M + elastic_scale Σ H_elastic + handle_scale Σ H_handle
+  double mass_scale = 0.0;
+  double elastic_scale = 1.0;
+  double handle_scale = 1.0;
+  // hv += elastic_hv_scale Σ H_elastic v + handle_hv_scale Σ H_handle v   (v = state.v)
+  double elastic_hv_scale = 0.0;
+  double handle_hv_scale = 0.0;
+};
+
+struct AssemblyResult {
+  double stretching_energy = 0, bending_energy = 0, gravity_energy = 0, handle_energy = 0;
+  Eigen::VectorXd force;  // 3n (N): -∇(W_stretch + W_bend + W_gravity + W_handles) + wind
+  Eigen::VectorXd hv;     // 3n: the scaled Hessian-velocity products (zero unless requested)
+  double elastic_energy() const { return stretching_energy + bending_energy; }
+  double potential_energy() const {
+    return stretching_energy + bending_energy + gravity_energy + handle_energy;
+  }
+};
+
+// Sums every enabled term at the state's positions. `matrix` (optional) must match the state's
+// topology; its values are overwritten. Throws SolverError naming the face, hinge or vertex
+// whose energy or force is not finite.
+void assemble(const State& state, const ExternalForces& ext, const AssemblyOptions& opt,
+              SystemMatrix* matrix, AssemblyResult& out);
+
+}  // namespace loom::physics

@@ -42,7 +42,7 @@ struct Range {
   std::string describe() const;
 };
 
-// Levenshtein distance, for "did you mean" suggestions.
+// Edit distance with adjacent transpositions (optimal string alignment), for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
 // The closest of `known` to `key`, or "" when nothing is close.
 std::string closest_key(const std::string& key, const std::vector<std::string>& known);
@@ -154,9 +154,10 @@ class JsonReadVisitor {
       }
     }
   }
-  // Cross-field validation: throws with the key path when `ok` is false.
-  void check(bool ok, const char* key, const std::string& what) const {
-    if (!ok) throw ConfigError(child_path(path_, key), what);
+  // Cross-field validation: fails with the key path when `ok` is false. The failure is raised by
+  // finish(), after unknown keys (a misspelt key is the likelier cause of a failed check).
+  void check(bool ok, const char* key, const std::string& what) {
+    if (!ok && pending_key_.empty()) pending_key_ = child_path(path_, key), pending_what_ = what;
   }
   bool has(const char* key) const { return j_.contains(key); }
 
@@ -169,6 +170,7 @@ class JsonReadVisitor {
       throw ConfigError(child_path(path_, it.key()),
                         "unknown key" + (near.empty() ? std::string() : "; did you mean '" + near + "'?"));
     }
+    if (!pending_key_.empty()) throw ConfigError(pending_key_, pending_what_);
   }
   const std::string& path() const { return path_; }
 
@@ -199,6 +201,7 @@ class JsonReadVisitor {
   const json& j_;
   std::string path_;
   std::set<std::string> known_;
+  std::string pending_key_, pending_what_;
 };
 
 // Writes a struct's fields (the resolved configuration).

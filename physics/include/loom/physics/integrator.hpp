@@ -1,0 +1,63 @@
+#pragma once
+// Backward Euler with one linearised Newton step per time step (METHOD.md §4, Baraff & Witkin):
+//   (M - dt(dt + γ) K) Δv = dt (f + (dt + γ) K v),   v += Δv,  x += dt v,
+// K = ∂f/∂x = -H with every element Hessian H projected PSD; γ (material damping) applies to
+// the elastic terms, handle springs enter with γ = 0. Hard pins are prescribed DOFs: their Δv
+// is fixed so that they land on their targets, and their rows/columns are eliminated.
+// Then strain limiting (METHOD.md §4 step 4) when the material has limits.
+// The sparsity pattern and the symbolic factorisation are kept across steps and rebuilt only
+// when the state's topology_version changes.
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <memory>
+
+#include "loom/physics/assembly.hpp"
+#include "loom/physics/constraint_solver.hpp"
+#include "loom/physics/params.hpp"
+#include "loom/physics/state.hpp"
+#include "loom/physics/system_matrix.hpp"
+
+namespace loom::physics {
+
+struct StepInputs {
+  double dt = 0.005;        // s
+  long step_index = 0;      // for error messages
+  ExternalForces forces;    // gravity, wind, soft handles with targets at t + dt
+  // Hard pins (state.pinned): prescribed positions at t + dt, k x 3 for `pin_vertices`;
+  // pinned vertices not listed stay where they are (v = 0).
+  std::vector<int> pin_vertices;
+  MatX3 pin_targets;
+};
+
+struct StepReport {
+  int linear_iterations = 0;   // CG iterations (0 for the direct solve)
+  double linear_residual = 0;  // relative residual of the linear solve
+  bool pattern_rebuilt = false;
+  ConstraintReport strain_limits;
+  double elastic_energy = 0;   // at the start of the step (J)
+  // wall-clock seconds per phase
+  double seconds_assembly = 0, seconds_solve = 0, seconds_strain_limits = 0;
+};
+
+class Integrator {
+ public:
+  explicit Integrator(IntegratorParams params = {}, ConstraintSolverParams solver = {});
+  ~Integrator();
+  // Advances the state by one step. On failure throws SolverError ("step N: ...", naming the
+  // vertex, face or hinge) and leaves the state as it was before the step.
+  StepReport step(State& state, const StepInputs& in);
+  const SystemMatrix& system() const { return matrix_; }
+
+ private:
+  void solve_direct(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
+                    StepReport& rep);
+  void solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
+
+  IntegratorParams params_;
+  ConstraintSolverParams solver_;
+  SystemMatrix matrix_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  long analysed_builds_ = -1;  // matrix_.pattern_builds() at the last symbolic analysis
+};
+
+}  // namespace loom::physics

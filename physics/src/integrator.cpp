@@ -1,0 +1,184 @@
+// Backward Euler, one linearised Newton step (METHOD.md §4).
+#include "loom/physics/integrator.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "loom/core/errors.hpp"
+#include "loom/physics/strain_limiting.hpp"
+
+namespace loom::physics {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+std::string at_step(long step) { return "step " + std::to_string(step) + ": "; }
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+void check_finite_state(const State& s, long step) {
+  for (int i = 0; i < s.num_vertices(); ++i) {
+    if (!s.x.row(i).allFinite())
+      throw SolverError(at_step(step) + "NaN/inf in the state: position of vertex " + std::to_string(i));
+    if (!s.v.row(i).allFinite())
+      throw SolverError(at_step(step) + "NaN/inf in the state: velocity of vertex " + std::to_string(i));
+  }
+}
+}  // namespace
+
+Integrator::Integrator(IntegratorParams params, ConstraintSolverParams solver)
+    : params_(params), solver_(solver) {}
+Integrator::~Integrator() = default;
+
+StepReport Integrator::step(State& state, const StepInputs& in) {
+  StepReport rep;
+  const long step = in.step_index;
+  const double dt = in.dt;
+  if (!(dt > 0)) throw SolverError(at_step(step) + "time step must be positive");
+  check_finite_state(state, step);
+  const int n = state.num_vertices();
+
+  // ---- assembly: A = M + dt(dt+γ) H_el + dt² H_handle,  b = dt (f - (dt+γ) H_el v - dt H_handle v)
+  auto t0 = Clock::now();
+  const double gamma = state.material.damping;
+  AssemblyOptions opt;
+  opt.mass_scale = 1.0;
+  opt.elastic_scale = dt * (dt + gamma);
+  opt.handle_scale = dt * dt;
+  opt.elastic_hv_scale = dt + gamma;
+  opt.handle_hv_scale = dt;
+  rep.pattern_rebuilt = !matrix_.matches(state);
+  AssemblyResult res;
+  try {
+    assemble(state, in.forces, opt, &matrix_, res);
+  } catch (const SolverError& e) {
+    throw SolverError(at_step(step) + e.what());
+  }
+  rep.elastic_energy = res.elastic_energy();
+  Eigen::VectorXd rhs = dt * (res.force - res.hv);  // METHOD.md §4, dt (f + (dt + γ) K v)
+
+  // ---- hard pins: prescribed Δv, eliminated from the system
+  Eigen::VectorXd dv_fixed = Eigen::VectorXd::Zero(3 * n);
+  std::vector<std::uint8_t> fixed(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (state.pinned[i]) {
+      fixed[i] = 1;
+      dv_fixed.segment<3>(3 * i) = -state.v.row(i).transpose();  // stays put: v = 0
+    }
+  for (std::size_t k = 0; k < in.pin_vertices.size(); ++k) {
+    const int i = in.pin_vertices[k];
+    if (i < 0 || i >= n || !state.pinned[i])
+      throw SolverError(at_step(step) + "pin target given for vertex " + std::to_string(i) +
+                        ", which is not a pinned vertex");
+    const Eigen::Vector3d v_new = (in.pin_targets.row(k) - state.x.row(i)).transpose() / dt;
+    dv_fixed.segment<3>(3 * i) = v_new - state.v.row(i).transpose();
+  }
+  {
+    const Eigen::SparseMatrix<double>& A = matrix_.matrix();
+    for (int i = 0; i < n; ++i) {
+      if (!fixed[i]) continue;
+      for (int c = 0; c < 3; ++c) {
+        const int col = 3 * i + c;
+        for (Eigen::SparseMatrix<double>::InnerIterator it(A, col); it; ++it)
+          rhs[it.row()] -= it.value() * dv_fixed[col];
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      if (fixed[i]) {
+        matrix_.fix_vertex(i);
+        rhs.segment<3>(3 * i) = dv_fixed.segment<3>(3 * i);
+      }
+  }
+  rep.seconds_assembly = seconds_since(t0);
+
+  // ---- linear solve
+  t0 = Clock::now();
+  Eigen::VectorXd dv;
+  if (params_.linear_solver == LinearSolver::Cholesky)
+    solve_direct(in, rhs, dv, rep);
+  else
+    solve_cg(in, rhs, dv, rep);
+  for (int i = 0; i < n; ++i)
+    if (!dv.segment<3>(3 * i).allFinite())
+      throw SolverError(at_step(step) + "the linear solve produced NaN/inf at vertex " + std::to_string(i));
+  rep.seconds_solve = seconds_since(t0);
+
+  // ---- update (on a copy: the state stays untouched if anything below fails)
+  State next = state;
+  for (int i = 0; i < n; ++i) next.v.row(i) += dv.segment<3>(3 * i).transpose();
+  next.x0 = state.x;
+  next.x = state.x + dt * next.v;
+  for (std::size_t k = 0; k < in.pin_vertices.size(); ++k)  // exact landing on pin targets
+    next.x.row(in.pin_vertices[k]) = in.pin_targets.row(k);
+
+  t0 = Clock::now();
+  rep.strain_limits = limit_strain(next, dt, solver_);
+  rep.seconds_strain_limits = seconds_since(t0);
+  if (!rep.strain_limits.converged) {
+    const int face = rep.strain_limits.worst_constraint / 4;
+    throw SolverError(at_step(step) + "strain limiting did not converge after " +
+                      std::to_string(rep.strain_limits.outer_iterations) +
+                      " multiplier updates: violation " + num(rep.strain_limits.violation) +
+                      " at face " + std::to_string(face));
+  }
+  check_finite_state(next, step);
+  state = std::move(next);
+  return rep;
+}
+
+void Integrator::solve_direct(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
+                              StepReport& rep) {
+  const Eigen::SparseMatrix<double>& A = matrix_.matrix();
+  if (analysed_builds_ != matrix_.pattern_builds()) {
+    ldlt_.analyzePattern(A);
+    analysed_builds_ = matrix_.pattern_builds();
+  }
+  ldlt_.factorize(A);
+  // A singular or indefinite system: a (near-)zero or negative pivot; name its vertex.
+  const Eigen::VectorXd& D = ldlt_.vectorD();
+  Eigen::Index worst = 0;
+  const double dmax = D.cwiseAbs().maxCoeff();
+  D.minCoeff(&worst);
+  if (ldlt_.info() != Eigen::Success || !(D[worst] > params_.singular_pivot_ratio * dmax)) {
+    const int dof = ldlt_.permutationPinv().indices()[worst];
+    throw SolverError(at_step(in.step_index) + "singular system matrix: pivot " + num(D[worst]) +
+                      " (largest " + num(dmax) + ") at vertex " + std::to_string(dof / 3) +
+                      " coordinate " + std::to_string(dof % 3) +
+                      " (zero mass and no stiffness, or a NaN in the matrix)");
+  }
+  dv = ldlt_.solve(rhs);
+  rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
+}
+
+void Integrator::solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
+                          StepReport& rep) {
+  const Eigen::SparseMatrix<double>& A = matrix_.matrix();
+  for (int k = 0; k < A.rows(); ++k)
+    if (!(A.coeff(k, k) > 0))
+      throw SolverError(at_step(in.step_index) + "singular system matrix: diagonal " +
+                        num(A.coeff(k, k)) + " at vertex " + std::to_string(k / 3) +
+                        " coordinate " + std::to_string(k % 3));
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                           Eigen::DiagonalPreconditioner<double>>
+      cg;
+  cg.setTolerance(params_.cg_tolerance);
+  cg.setMaxIterations(params_.cg_max_iterations);
+  cg.compute(A);
+  dv = cg.solve(rhs);
+  rep.linear_iterations = static_cast<int>(cg.iterations());
+  rep.linear_residual = cg.error();
+  if (cg.info() != Eigen::Success)
+    throw SolverError(at_step(in.step_index) + "CG did not converge: relative residual " +
+                      num(cg.error()) + " after " + std::to_string(cg.iterations()) +
+                      " iterations");
+}
+
+}  // namespace loom::physics

@@ -65,6 +65,8 @@ const std::vector<Command>& commands() {
       {"params", "loom params", "list every scene parameter with its default, unit and range", cmd_params},
       {"sheet", "loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern uniform|alternating]",
        "write a rectangular sheet", cmd_sheet},
+      {"render", "loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] [--size-range MIN,MAX] [--no-montage]",
+       "render frames of a run to RUN_DIR/render/NNNNN.png and a montage (headless)", cmd_render},
   };
   return table;
 }

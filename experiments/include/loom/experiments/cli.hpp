@@ -42,5 +42,6 @@ int cmd_check(const std::vector<std::string>& args, std::ostream& out, std::ostr
 int cmd_params(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_validate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_sheet(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 }  // namespace loom::experiments

@@ -1,0 +1,169 @@
+#include "loom/experiments/render/run_dir.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "loom/core/errors.hpp"
+#include "loom/core/obj_io.hpp"
+#include "loom/core/params_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace loom::experiments::render {
+
+namespace {
+
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+std::string frame_name(int frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%05d", frame);
+  return buf;
+}
+
+// Parses "obstacle_K_NNNNN" into (K, frame).
+bool parse_obstacle_stem(const std::string& stem, int& k, int& frame) {
+  const std::string prefix = "obstacle_";
+  if (stem.rfind(prefix, 0) != 0) return false;
+  const std::string rest = stem.substr(prefix.size());
+  const auto us = rest.find('_');
+  if (us == std::string::npos) return false;
+  const std::string ks = rest.substr(0, us), fs_ = rest.substr(us + 1);
+  if (!all_digits(ks) || !all_digits(fs_) || ks.size() > 6 || fs_.size() > 9) return false;
+  k = std::stoi(ks);
+  frame = std::stoi(fs_);
+  return true;
+}
+
+fs::path frames_dir(const std::string& run_dir) { return fs::path(run_dir) / "frames"; }
+
+}  // namespace
+
+std::vector<int> list_frames(const std::string& run_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) throw Error("run directory '" + run_dir + "' does not exist");
+  const fs::path fd = frames_dir(run_dir);
+  if (!fs::is_directory(fd, ec)) throw Error("run directory '" + run_dir + "' has no frames/ folder");
+  std::vector<int> frames;
+  for (const auto& e : fs::directory_iterator(fd, ec)) {
+    if (!e.is_regular_file() || e.path().extension() != ".obj") continue;
+    const std::string stem = e.path().stem().string();
+    if (all_digits(stem) && stem.size() <= 9) frames.push_back(std::stoi(stem));
+  }
+  if (ec) throw Error("cannot list " + fd.string() + ": " + ec.message());
+  if (frames.empty()) throw Error("run directory '" + run_dir + "' has no cloth frames (frames/NNNNN.obj)");
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
+std::string cloth_frame_path(const std::string& run_dir, int frame) {
+  return (frames_dir(run_dir) / (frame_name(frame) + ".obj")).string();
+}
+
+std::vector<std::string> obstacle_frame_paths(const std::string& run_dir, int frame) {
+  std::map<int, std::string> by_index;  // ordered by obstacle index, not directory order
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames_dir(run_dir), ec)) {
+    if (!e.is_regular_file() || e.path().extension() != ".obj") continue;
+    int k = 0, f = 0;
+    if (parse_obstacle_stem(e.path().stem().string(), k, f) && f == frame) by_index[k] = e.path().string();
+  }
+  std::vector<std::string> out;
+  for (const auto& [k, p] : by_index) out.push_back(p);
+  return out;
+}
+
+FrameGeometry load_frame(const std::string& run_dir, int frame) {
+  FrameGeometry g;
+  g.frame = frame;
+  const std::string cloth = cloth_frame_path(run_dir, frame);
+  if (!fs::exists(cloth)) throw Error("frame " + std::to_string(frame) + " does not exist (" + cloth + ")");
+  g.cloth = core::read_obj_soup(cloth);  // without vt only a flat cloth has material coordinates
+  // Obstacles need no material coordinates: accept any shape when deriving the unused u.
+  core::ObjReadOptions obstacle_opt;
+  obstacle_opt.ignore_vt = true;
+  obstacle_opt.flat_tolerance = std::numeric_limits<double>::infinity();
+  for (const auto& path : obstacle_frame_paths(run_dir, frame)) g.obstacles.push_back(core::read_obj_soup(path, obstacle_opt));
+  return g;
+}
+
+Bounds scan_obj_bounds(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ParseError(path, 0, "cannot open file");
+  Bounds b;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.size() < 2 || line[0] != 'v' || !std::isspace(static_cast<unsigned char>(line[1]))) continue;
+    std::istringstream ss(line.substr(1));
+    Eigen::Vector3d p;
+    if (!(ss >> p.x() >> p.y() >> p.z()) || !p.allFinite())
+      throw ParseError(path, n, "malformed vertex: expected 'v x y z' with finite numbers");
+    b.add(p);
+  }
+  return b;
+}
+
+Bounds run_bounds(const std::string& run_dir, const std::vector<int>& frames) {
+  Bounds b;
+  for (int f : frames) {
+    b.add(scan_obj_bounds(cloth_frame_path(run_dir, f)));
+    for (const auto& p : obstacle_frame_paths(run_dir, f)) b.add(scan_obj_bounds(p));
+  }
+  return b;
+}
+
+std::vector<int> spread_frames(const std::vector<int>& all, int count) {
+  if (count <= 0 || all.empty()) return {};
+  if (static_cast<int>(all.size()) <= count) return all;
+  std::vector<int> out;
+  for (int i = 0; i < count; ++i) {
+    const std::size_t idx = count == 1 ? all.size() - 1
+                                       : static_cast<std::size_t>(std::lround(double(i) * (all.size() - 1) / (count - 1)));
+    if (out.empty() || out.back() != all[idx]) out.push_back(all[idx]);
+  }
+  return out;
+}
+
+RunHints read_run_hints(const std::string& run_dir) {
+  RunHints h;
+  const fs::path cfg = fs::path(run_dir) / "config.json";
+  std::error_code ec;
+  if (!fs::exists(cfg, ec)) return h;
+  std::ifstream in(cfg);
+  core::json j;
+  try {
+    j = core::json::parse(in);
+  } catch (const std::exception& e) {
+    throw ParseError(cfg.string(), 0, std::string("not valid JSON: ") + e.what());
+  }
+  // Either a scene at the top level or wrapped as {"scene": ...}.
+  const core::json& scene = j.contains("scene") && j["scene"].is_object() ? j["scene"] : j;
+  if (scene.contains("gravity") && scene["gravity"].is_array() && scene["gravity"].size() == 3) {
+    Eigen::Vector3d g;
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) ok = ok && scene["gravity"][i].is_number(), g[i] = ok ? scene["gravity"][i].get<double>() : 0;
+    if (ok && g.allFinite()) h.gravity = g;
+  }
+  if (scene.contains("cloths") && scene["cloths"].is_array() && !scene["cloths"].empty()) {
+    const core::json& c = scene["cloths"][0];
+    if (c.contains("remesh") && c["remesh"].contains("sizing")) {
+      const core::json& s = c["remesh"]["sizing"];
+      if (s.contains("size_min") && s["size_min"].is_number()) h.size_min = s["size_min"].get<double>();
+      if (s.contains("size_max") && s["size_max"].is_number()) h.size_max = s["size_max"].get<double>();
+    }
+  }
+  return h;
+}
+
+}  // namespace loom::experiments::render

@@ -65,8 +65,23 @@ const std::vector<Command>& commands() {
       {"params", "loom params", "list every scene parameter with its default, unit and range", cmd_params},
       {"sheet", "loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern uniform|alternating]",
        "write a rectangular sheet", cmd_sheet},
+      {"run", "loom run SCENE.json --out DIR [--frames N] [--quiet]",
+       "simulate a scene: DIR/config.json, DIR/frames/NNNNN.obj, DIR/telemetry.jsonl (exit 1 on a solver failure)",
+       cmd_run},
+      {"study", "loom study STUDY.json --out DIR [--jobs J] [--dry-run]",
+       "run a study's variants in parallel processes (resumable); writes summary.csv and summary.md", cmd_study},
+      {"compare", "loom compare RUN_A RUN_B [--json]",
+       "compare two runs: vertices, time per frame, remeshing share, quality", cmd_compare},
+      {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--json]",
+       "remesh statically to an analytic size field (SPEC: h | hx,hy,deg | graded:h0,h1[,x0,x1])", cmd_remesh},
+      {"quality", "loom quality MESH.obj [--size SPEC] [--json]",
+       "mesh quality in material, world and metric space", cmd_quality},
+      {"fuzz", "loom fuzz [--mesh sheet|hole|holes|two-components|M.obj] --ops N --seed S",
+       "random splits, flips and collapses under the invariant checker (exit 0 clean, 1 violation)", cmd_fuzz},
       {"render", "loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] [--size-range MIN,MAX] [--no-montage]",
        "render frames of a run to RUN_DIR/render/NNNNN.png and a montage (headless)", cmd_render},
+      {"ccd", "loom ccd DIR... [--tolerance T] [--max-boxes N] [--exact-only] [--list]",
+       "run the CCD benchmark queries; exit 1 on any false negative", cmd_ccd},
   };
   return table;
 }

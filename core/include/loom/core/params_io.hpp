@@ -109,6 +109,22 @@ class JsonReadVisitor {
       }
     }
   }
+  void field(const char* key, std::vector<std::string>& v, const char* doc) {
+    if (const json* x = find(key)) {
+      if (!x->is_array()) type_error(key, "an array of strings", *x);
+      v.clear();
+      for (std::size_t i = 0; i < x->size(); ++i) {
+        if (!(*x)[i].is_string())
+          throw ConfigError(child_path(path_, key) + "[" + std::to_string(i) + "]",
+                            "expected a string, got " + json_type_name((*x)[i]));
+        v.push_back((*x)[i].get<std::string>());
+      }
+    }
+  }
+  // Free-form JSON (validated by the caller, e.g. study overrides checked against the scene).
+  void field(const char* key, json& v, const char* doc) {
+    if (const json* x = find(key)) v = *x;
+  }
   // An enumeration written as one of the given strings.
   template <class E>
   void choice(const char* key, E& e, const std::vector<std::pair<const char*, E>>& names, const char* doc) {
@@ -217,6 +233,8 @@ class JsonWriteVisitor {
   void field(const char* key, Eigen::Vector3d& v, const char*, const char*) { out[key] = {v.x(), v.y(), v.z()}; }
   void field(const char* key, Eigen::Vector2d& v, const char*, const char*) { out[key] = {v.x(), v.y()}; }
   void field(const char* key, std::vector<int>& v, const char*) { out[key] = v; }
+  void field(const char* key, json& v, const char*) { out[key] = v; }
+  void field(const char* key, std::vector<std::string>& v, const char*) { out[key] = v; }
   template <class E>
   void choice(const char* key, E& e, const std::vector<std::pair<const char*, E>>& names, const char*) {
     for (const auto& [n, val] : names)
@@ -270,6 +288,8 @@ class DocVisitor {
     add(key, json({v.x(), v.y()}).dump(), unit, "", doc);
   }
   void field(const char* key, std::vector<int>& v, const char* doc) { add(key, json(v).dump(), "", "", doc); }
+  void field(const char* key, json& v, const char* doc) { add(key, v.dump(), "", "", doc); }
+  void field(const char* key, std::vector<std::string>& v, const char* doc) { add(key, json(v).dump(), "", "", doc); }
   template <class E>
   void choice(const char* key, E& e, const std::vector<std::pair<const char*, E>>& names, const char* doc) {
     std::string cur, all;

@@ -42,6 +42,13 @@ int cmd_check(const std::vector<std::string>& args, std::ostream& out, std::ostr
 int cmd_params(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_validate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_sheet(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_study(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_remesh(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_quality(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_fuzz(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_ccd(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 }  // namespace loom::experiments

@@ -1,0 +1,32 @@
+#pragma once
+// A run's totals, computed from DIR/telemetry.jsonl and written to DIR/summary.json:
+// frames, wall_s, faces_mean, faces_max, vertices_mean, vertices_max, s_per_frame_median,
+// phase_shares (share of the summed phase times), penetrations_total, invariants_ok (all frames),
+// splits/flips/collapses totals, and quality medians over frames when telemetry has them.
+#include <string>
+#include <vector>
+
+#include "loom/core/params_io.hpp"
+
+namespace loom::experiments {
+
+// Reads telemetry.jsonl (one JSON object per line). Throws ParseError with file and line.
+std::vector<core::json> read_telemetry(const std::string& path);
+
+// The summary of telemetry records (frame 0, the initial state, counts for sizes but not time).
+core::json summarize_telemetry(const std::vector<core::json>& records);
+
+// Computes and writes RUN_DIR/summary.json atomically; returns it.
+core::json write_run_summary(const std::string& run_dir);
+
+// RUN_DIR/summary.json, or the summary computed from telemetry when the file is absent.
+core::json load_run_summary(const std::string& run_dir);
+
+// Quality figures a summary carries (key path inside a telemetry record -> summary key).
+struct QualityKey {
+  const char* record_path;
+  const char* summary_key;
+};
+const std::vector<QualityKey>& quality_keys();
+
+}  // namespace loom::experiments

@@ -1,0 +1,104 @@
+// loom study STUDY.json --out DIR [--jobs J] [--dry-run]; loom compare RUN_A RUN_B.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+
+#include "loom/core/errors.hpp"
+#include "loom/experiments/cli.hpp"
+#include "loom/experiments/study/run_summary.hpp"
+#include "loom/experiments/study/study.hpp"
+
+namespace loom::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string self_exe() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("cannot find the loom program (/proc/self/exe)");
+  return p.string();
+}
+}  // namespace
+
+int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args(argv, {{"out", true}, {"jobs", true}, {"dry-run", false}});
+  if (args.positional().size() != 1 || !args.has("out"))
+    throw Error("usage: loom study STUDY.json --out DIR [--jobs J] [--dry-run]");
+  const std::string path = args.positional()[0];
+  StudySpec spec = load_study(path);
+  std::vector<StudyRun> runs = expand_study(spec, fs::path(path).parent_path().string());
+  if (args.has("dry-run")) {
+    for (const auto& r : runs) out << r.id << (r.uniform ? " (uniform)" : "") << "\n";
+    return 0;
+  }
+  StudyOptions opt;
+  opt.out_dir = args.get("out");
+  opt.jobs = static_cast<int>(args.get_int("jobs", 1));
+  opt.loom_exe = self_exe();
+  const bool tty = isatty(fileno(stdout));
+  auto statuses = run_study(runs, opt, [&](const StudyRunStatus& s, int done, int total) {
+    out << (tty ? "\r\x1b[2K" : "") << "[" << done << "/" << total << "] " << s.run.id << ": "
+        << (s.skipped ? "already finished" : s.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(s.exit_code) + ", see log.txt)")
+        << (tty && done < total ? "" : "\n") << std::flush;
+  });
+  write_study_summary(statuses, opt.out_dir);
+  int failed = 0;
+  for (const auto& s : statuses) failed += s.exit_code != 0;
+  out << "study: " << statuses.size() << " runs, " << failed << " failed; summary in "
+      << (fs::path(opt.out_dir) / "summary.md").string() << "\n";
+  if (failed) err << "loom study: " << failed << " run(s) failed\n";
+  return failed ? 1 : 0;
+}
+
+int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
+  Args args(argv, {{"json", false}});
+  if (args.positional().size() != 2) throw Error("usage: loom compare RUN_A RUN_B [--json]");
+  const std::string a_dir = args.positional()[0], b_dir = args.positional()[1];
+  core::json a = load_run_summary(a_dir), b = load_run_summary(b_dir);
+  struct Row {
+    const char* label;
+    std::string key;
+    bool share;
+  };
+  std::vector<Row> rows = {{"frames", "frames", false},
+                           {"vertices (mean)", "vertices_mean", false},
+                           {"vertices (max)", "vertices_max", false},
+                           {"faces (mean)", "faces_mean", false},
+                           {"s per frame (median)", "s_per_frame_median", false},
+                           {"wall s (total)", "wall_s", false},
+                           {"remeshing share", "remeshing", true},
+                           {"physics share", "physics", true}};
+  for (const auto& q : quality_keys()) rows.push_back({q.summary_key, std::string(q.summary_key) + "_median", false});
+  rows.push_back({"penetrations", "penetrations_total", false});
+  auto value = [](const core::json& s, const Row& r) -> core::json {
+    if (r.share) return s.contains("phase_shares") && s["phase_shares"].contains(r.key) ? s["phase_shares"][r.key] : core::json();
+    return s.contains(r.key) ? s[r.key] : core::json();
+  };
+  if (args.has("json")) {
+    core::json j;
+    for (const auto& r : rows) j[r.label] = {{"a", value(a, r)}, {"b", value(b, r)}};
+    out << j.dump(2) << "\n";
+    return 0;
+  }
+  auto fmt = [](const core::json& v) {
+    if (!v.is_number()) return std::string("-");
+    std::ostringstream os;
+    os << std::setprecision(5) << v.get<double>();
+    return os.str();
+  };
+  out << std::left << std::setw(24) << "" << std::setw(16) << "A" << std::setw(16) << "B" << "A/B\n";
+  out << std::setw(24) << "run" << std::setw(16) << fs::path(a_dir).filename().string() << std::setw(16)
+      << fs::path(b_dir).filename().string() << "\n";
+  for (const auto& r : rows) {
+    core::json va = value(a, r), vb = value(b, r);
+    std::string ratio = "-";
+    if (va.is_number() && vb.is_number() && vb.get<double>() != 0.0) ratio = fmt(va.get<double>() / vb.get<double>());
+    out << std::setw(24) << r.label << std::setw(16) << fmt(va) << std::setw(16) << fmt(vb) << ratio << "\n";
+  }
+  return 0;
+}
+
+}  // namespace loom::experiments

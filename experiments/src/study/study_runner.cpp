@@ -1,0 +1,183 @@
+// Running a study's variants as parallel `loom run` processes, resumably.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "loom/core/obj_io.hpp"
+#include "loom/experiments/study/run_summary.hpp"
+#include "loom/experiments/study/study.hpp"
+
+extern char** environ;
+
+namespace loom::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_exe) {
+  std::vector<std::string> args = {loom_exe, "run", (dir / "scene.json").string(), "--out", dir.string()};
+  if (r.uniform) args.push_back("--uniform");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  std::string log = (dir / "log.txt").string();
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  pid_t pid = -1;
+  int rc = posix_spawn(&pid, loom_exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw Error("cannot start " + loom_exe + " for run " + r.id + ": " + std::strerror(rc));
+  return pid;
+}
+
+}  // namespace
+
+std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const StudyOptions& opt,
+                                      const std::function<void(const StudyRunStatus&, int, int)>& progress) {
+  if (opt.jobs < 1) throw Error("--jobs must be at least 1");
+  fs::create_directories(fs::path(opt.out_dir) / "runs");
+  std::vector<StudyRunStatus> statuses(runs.size());
+  std::vector<std::size_t> todo;
+  int done = 0;
+  const int total = static_cast<int>(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    statuses[i].run = runs[i];
+    fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
+    std::string scene_text = runs[i].scene.dump(2) + "\n";
+    bool finished = fs::exists(dir / "summary.json") && fs::exists(dir / "scene.json") &&
+                    read_file(dir / "scene.json") == scene_text;
+    if (finished) {
+      statuses[i].skipped = true;
+      ++done;
+      if (progress) progress(statuses[i], done, total);
+      continue;
+    }
+    fs::create_directories(dir);
+    fs::remove(dir / "summary.json");
+    core::write_file_atomic((dir / "scene.json").string(), scene_text);
+    todo.push_back(i);
+  }
+
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (next < todo.size() && static_cast<int>(running.size()) < opt.jobs) {
+      std::size_t i = todo[next++];
+      fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
+      running[spawn_run(runs[i], dir, opt.loom_exe)] = i;
+    }
+    int status = 0;
+    pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    std::size_t i = it->second;
+    running.erase(it);
+    statuses[i].exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
+    if (statuses[i].exit_code == 0 && fs::exists(dir / "telemetry.jsonl") && !fs::exists(dir / "summary.json"))
+      write_run_summary(dir.string());
+    ++done;
+    if (progress) progress(statuses[i], done, total);
+  }
+  return statuses;
+}
+
+namespace {
+
+struct Column {
+  const char* header;
+  const char* key;  // summary key; nullptr for computed columns
+};
+
+const std::vector<Column>& columns() {
+  static const std::vector<Column> c = {
+      {"frames", "frames"},
+      {"faces_mean", "faces_mean"},
+      {"faces_max", "faces_max"},
+      {"vertices_mean", "vertices_mean"},
+      {"s_per_frame_median", "s_per_frame_median"},
+      {"remesh_share", nullptr},
+      {"metric_min_angle_p5", "metric_min_angle_p5_median"},
+      {"world_min_angle_p5", "world_min_angle_p5_median"},
+      {"edge_share_le_1", "edge_share_le_1_median"},
+      {"penetrations", "penetrations_total"},
+      {"invariants_ok", "invariants_ok"},
+  };
+  return c;
+}
+
+std::string cell(const core::json& s, const Column& c) {
+  const core::json* v = nullptr;
+  core::json share;
+  if (!c.key) {
+    if (s.contains("phase_shares") && s["phase_shares"].contains("remeshing")) share = s["phase_shares"]["remeshing"];
+    v = share.is_null() ? nullptr : &share;
+  } else if (s.contains(c.key)) {
+    v = &s[c.key];
+  }
+  if (!v) return "";
+  if (v->is_boolean()) return v->get<bool>() ? "true" : "false";
+  if (v->is_number()) {
+    std::ostringstream os;
+    os.precision(4);
+    os << v->get<double>();
+    return os.str();
+  }
+  return v->dump();
+}
+
+}  // namespace
+
+void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir) {
+  std::ostringstream csv, md;
+  csv << "variant,scene,status";
+  md << "| variant | scene | status";
+  for (const auto& c : columns()) csv << ',' << c.header, md << " | " << c.header;
+  csv << '\n';
+  md << " |\n|---|---|---";
+  for (std::size_t i = 0; i < columns().size(); ++i) md << "|---";
+  md << "|\n";
+  for (const auto& st : statuses) {
+    fs::path dir = fs::path(out_dir) / "runs" / st.run.id;
+    core::json s;
+    std::string status = st.exit_code == 0 ? "ok" : "failed (exit " + std::to_string(st.exit_code) + ")";
+    try {
+      s = load_run_summary(dir.string());
+    } catch (const Error&) {
+      if (st.exit_code == 0) status = "no telemetry";
+    }
+    std::string scene = fs::path(st.run.scene_file).stem().string();
+    csv << st.run.variant << ',' << scene << ',' << status;
+    md << "| " << st.run.variant << " | " << scene << " | " << status;
+    for (const auto& c : columns()) {
+      std::string v = s.is_object() ? cell(s, c) : "";
+      csv << ',' << v;
+      md << " | " << v;
+    }
+    csv << '\n';
+    md << " |\n";
+  }
+  core::write_file_atomic((fs::path(out_dir) / "summary.csv").string(), csv.str());
+  core::write_file_atomic((fs::path(out_dir) / "summary.md").string(), md.str());
+}
+
+}  // namespace loom::experiments

@@ -1,0 +1,180 @@
+// Studies: key paths, variant expansion and validation, run summaries, resumable parallel runs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sys/stat.h>
+
+#include "loom/core/errors.hpp"
+#include "loom/experiments/study/key_path.hpp"
+#include "loom/experiments/study/run_summary.hpp"
+#include "loom/experiments/study/study.hpp"
+#include "test_support.hpp"
+
+using namespace loom;
+using namespace loom::experiments;
+namespace fs = std::filesystem;
+
+TEST(KeyPath, SetGetAndWildcard) {
+  core::json j = core::json::parse(R"({"cloths": [{"remesh": {}}, {"remesh": {"sizing": {"size_min": 1}}}]})");
+  EXPECT_EQ(set_by_key_path(j, "cloths[1].remesh.sizing.size_min", 0.5), 1);
+  EXPECT_EQ(j["cloths"][1]["remesh"]["sizing"]["size_min"], 0.5);
+  EXPECT_EQ(set_by_key_path(j, "cloths[*].remesh.sizing.criteria.compression", false), 2);
+  EXPECT_EQ(j["cloths"][0]["remesh"]["sizing"]["criteria"]["compression"], false);
+  ASSERT_NE(get_by_key_path(j, "cloths[1].remesh.sizing.size_min"), nullptr);
+  EXPECT_EQ(get_by_key_path(j, "cloths[7].remesh"), nullptr);
+  EXPECT_THROW(set_by_key_path(j, "cloths[9].x", 1), ConfigError);
+  EXPECT_THROW(set_by_key_path(j, "cloths[0].remesh.sizing.criteria.compression.x", 1), ConfigError);
+  EXPECT_THROW(parse_key_path("a..b"), ConfigError);
+  EXPECT_THROW(parse_key_path("a[x]"), ConfigError);
+  EXPECT_THROW(parse_key_path("a[1"), ConfigError);
+}
+
+TEST(RunSummary, TotalsFromTelemetry) {
+  std::vector<core::json> recs;
+  for (int f = 0; f <= 4; ++f)
+    recs.push_back({{"frame", f},
+                    {"faces", 100 * (f + 1)},
+                    {"vertices", 60 * (f + 1)},
+                    {"wall_s", f == 0 ? 9.0 : 0.1 * f},
+                    {"phases", {{"physics", 0.3}, {"remeshing", 0.1}}},
+                    {"penetrations", f == 3 ? 2 : 0},
+                    {"invariants_ok", f != 4},
+                    {"quality", {{"metric", {{"min_angle_deg", {{"p5", 30.0 + f}}}}}}}});
+  core::json s = summarize_telemetry(recs);
+  EXPECT_EQ(s["frames"], 4);
+  EXPECT_DOUBLE_EQ(s["faces_mean"].get<double>(), 300.0);
+  EXPECT_DOUBLE_EQ(s["faces_max"].get<double>(), 500.0);
+  EXPECT_DOUBLE_EQ(s["vertices_mean"].get<double>(), 180.0);
+  EXPECT_NEAR(s["s_per_frame_median"].get<double>(), 0.25, 1e-12);  // frames 1..4, frame 0 excluded
+  EXPECT_NEAR(s["wall_s"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(s["phase_shares"]["remeshing"].get<double>(), 0.25, 1e-12);
+  EXPECT_EQ(s["penetrations_total"].get<double>(), 2);
+  EXPECT_FALSE(s["invariants_ok"].get<bool>());
+  EXPECT_DOUBLE_EQ(s["metric_min_angle_p5_median"].get<double>(), 32.0);
+}
+
+TEST(RunSummary, MalformedTelemetryNamesLine) {
+  std::string dir = test::temp_dir();
+  test::write_text(dir, "telemetry.jsonl", "{\"frame\": 0}\n{\"frame\": \n");
+  try {
+    read_telemetry(dir + "/telemetry.jsonl");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 2);
+  }
+}
+
+namespace {
+std::string write_scene(const std::string& dir) {
+  return test::write_text(dir, "twist.json", R"({"cloths": [{"sheet": {"nx": 2, "ny": 2}}], "end_frame": 50})");
+}
+}  // namespace
+
+TEST(Study, ExpansionAblatesCriteriaAndSweeps) {
+  std::string dir = test::temp_dir();
+  write_scene(dir);
+  StudySpec spec;
+  spec.scenes = {"twist.json"};
+  spec.frames = 3;
+  spec.ablate_criteria = true;
+  spec.compare_combine = true;
+  spec.uniform = true;
+  spec.sweeps.push_back({"cloths[0].remesh.sizing.refine_angle", core::json::array({0.2, 0.4})});
+  auto runs = expand_study(spec, dir);
+  std::vector<std::string> ids;
+  for (const auto& r : runs) ids.push_back(r.id);
+  std::vector<std::string> expected = {"twist__baseline", "twist__uniform", "twist__no_curvature_dihedral",
+                                       "twist__no_curvature_normals", "twist__no_compression", "twist__no_velocity",
+                                       "twist__no_obstacle", "twist__combine_sum", "twist__refine_angle=0.2",
+                                       "twist__refine_angle=0.4"};
+  EXPECT_EQ(ids, expected);
+  EXPECT_EQ(runs[0].scene["end_frame"], 3);
+  EXPECT_TRUE(runs[1].uniform);
+  EXPECT_EQ(runs[4].scene["cloths"][0]["remesh"]["sizing"]["criteria"]["compression"], false);
+  EXPECT_EQ(runs[7].scene["cloths"][0]["remesh"]["sizing"]["combine"], "sum");
+  EXPECT_EQ(runs[9].scene["cloths"][0]["remesh"]["sizing"]["refine_angle"], 0.4);
+}
+
+TEST(Study, WrongKeyPathNamesTheVariant) {
+  std::string dir = test::temp_dir();
+  write_scene(dir);
+  StudySpec spec;
+  spec.scenes = {"twist.json"};
+  spec.variants.push_back({"typo", {{"cloths[0].remesh.sizing.refine_angel", 0.2}}, false});
+  try {
+    expand_study(spec, dir);
+    FAIL();
+  } catch (const ConfigError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("variant typo of twist"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'refine_angle'?"), std::string::npos) << m;
+  }
+}
+
+TEST(Study, StudyFileIsStrict) {
+  std::string dir = test::temp_dir();
+  std::string p = test::write_text(dir, "s.json", R"({"scenes": ["a.json"], "ablate_critera": true})");
+  try {
+    load_study(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'ablate_criteria'?"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Study, RunsInParallelAndResumes) {
+  std::string dir = test::temp_dir();
+  write_scene(dir);
+  // A stand-in for `loom run`: writes three telemetry records and counts its invocations.
+  std::string fake = test::write_text(dir, "fake_loom.sh",
+                                      "#!/bin/sh\n"
+                                      "out=\"$4\"\n"
+                                      "echo x >> \"" + dir + "/invocations\"\n"
+                                      "for f in 0 1 2; do echo \"{\\\"frame\\\": $f, \\\"faces\\\": 10, \\\"vertices\\\": 8, "
+                                      "\\\"wall_s\\\": 0.5, \\\"phases\\\": {\\\"remeshing\\\": 0.1, \\\"physics\\\": 0.4}}\" "
+                                      ">> \"$out/telemetry.jsonl\"; done\n"
+                                      "case \"$out\" in *no_velocity*) exit 3;; esac\n");
+  chmod(fake.c_str(), 0755);
+  StudySpec spec;
+  spec.scenes = {"twist.json"};
+  spec.ablate_criteria = true;
+  auto runs = expand_study(spec, dir);
+  StudyOptions opt;
+  opt.out_dir = dir + "/study";
+  opt.jobs = 2;
+  opt.loom_exe = fake;
+  int calls = 0;
+  auto st = run_study(runs, opt, [&](const StudyRunStatus&, int done, int total) {
+    ++calls;
+    EXPECT_LE(done, total);
+  });
+  EXPECT_EQ(calls, 6);
+  int failed = 0;
+  for (const auto& s : st) failed += s.exit_code != 0;
+  EXPECT_EQ(failed, 1);
+  write_study_summary(st, opt.out_dir);
+  std::ifstream csv(opt.out_dir + "/summary.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("variant,", 0), 0u) << header;
+  int rows = 0;
+  bool saw_share = false;
+  while (std::getline(csv, line)) {
+    ++rows;
+    saw_share |= line.find(",0.2,") != std::string::npos;  // remeshing share 0.1 / 0.5
+  }
+  EXPECT_EQ(rows, 6);
+  EXPECT_TRUE(saw_share);
+  EXPECT_TRUE(fs::exists(opt.out_dir + "/summary.md"));
+
+  // Second invocation: the five finished runs are skipped, the failed one runs again.
+  auto st2 = run_study(runs, opt, nullptr);
+  int skipped = 0;
+  for (const auto& s : st2) skipped += s.skipped;
+  EXPECT_EQ(skipped, 5);
+  std::ifstream inv(dir + "/invocations");
+  int n = 0;
+  while (std::getline(inv, line)) ++n;
+  EXPECT_EQ(n, 7);
+}

@@ -1,0 +1,370 @@
+// Inclusion-based continuous collision detection with certified corner signs (see ccd.hpp).
+#include "loom/physics/collision/ccd.hpp"
+
+#include <cmath>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include <gmpxx.h>
+
+#include "loom/core/errors.hpp"
+
+namespace loom::physics::collision {
+namespace {
+
+enum class Kind { VertexFace, EdgeEdge };
+
+// The four moving points of a pair: x[k][time][coordinate].
+struct Pair {
+  Kind kind;
+  double x[4][2][3];
+};
+
+// Coordinate c of the separation vector is F = c0 + ct t + u (cu + ctu t) + v (cv + ctv t), the
+// same six monomials for both kinds:
+//   EE: F = (1-u) a0(t) + u a1(t) - (1-v) b0(t) - v b1(t)
+//   VF: F = p(t) - (1-u-v) f0(t) - u f1(t) - v f2(t)
+// Each coefficient is a signed sum of at most four input doubles.
+enum Coefficient { C0, CT, CU, CTU, CV, CTV, kCoefficients };
+struct Term {
+  double value;  // sign: +1 or -1 for each input in `index`
+  int count;
+  int point[4], time[4];
+  double sign[4];
+};
+
+void coefficient_terms(Kind kind, Term terms[kCoefficients]) {
+  auto make = [](std::initializer_list<std::tuple<int, int, double>> list) {
+    Term t{0, 0, {}, {}, {}};
+    for (const auto& [k, s, sg] : list) t.point[t.count] = k, t.time[t.count] = s, t.sign[t.count] = sg, ++t.count;
+    return t;
+  };
+  if (kind == Kind::EdgeEdge) {  // points a0, a1, b0, b1
+    terms[C0] = make({{0, 0, 1}, {2, 0, -1}});
+    terms[CT] = make({{0, 1, 1}, {0, 0, -1}, {2, 1, -1}, {2, 0, 1}});
+    terms[CU] = make({{1, 0, 1}, {0, 0, -1}});
+    terms[CTU] = make({{1, 1, 1}, {1, 0, -1}, {0, 1, -1}, {0, 0, 1}});
+    terms[CV] = make({{2, 0, 1}, {3, 0, -1}});
+    terms[CTV] = make({{2, 1, 1}, {2, 0, -1}, {3, 1, -1}, {3, 0, 1}});
+  } else {  // points p, f0, f1, f2
+    terms[C0] = make({{0, 0, 1}, {1, 0, -1}});
+    terms[CT] = make({{0, 1, 1}, {0, 0, -1}, {1, 1, -1}, {1, 0, 1}});
+    terms[CU] = make({{1, 0, 1}, {2, 0, -1}});
+    terms[CTU] = make({{1, 1, 1}, {1, 0, -1}, {2, 1, -1}, {2, 0, 1}});
+    terms[CV] = make({{1, 0, 1}, {3, 0, -1}});
+    terms[CTV] = make({{1, 1, 1}, {1, 0, -1}, {3, 1, -1}, {3, 0, 1}});
+  }
+}
+
+// Exact sum with Knuth's two-sum; `exact` is cleared if any rounding happened.
+inline double two_sum(double a, double b, bool& exact) {
+  const double s = a + b, bb = s - a;
+  if ((a - (s - bb)) + (b - bb) != 0) exact = false;
+  return s;
+}
+
+// The separation polynomial of a pair: coefficients rounded to doubles (for the filter) and
+// exact (for the fallback, computed on first use).
+struct Polynomial {
+  double c[3][kCoefficients];      // rounded coefficients (to nearest or toward zero)
+  bool filter_ok = true;           // no coefficient near underflow or overflow
+  bool have_exact = false;
+  mpq_class exact[3][kCoefficients];
+  Term terms[kCoefficients];
+  const Pair* pair = nullptr;
+
+  explicit Polynomial(const Pair& q) : pair(&q) {
+    coefficient_terms(q.kind, terms);
+    for (int c = 0; c < 3; ++c)
+      for (int m = 0; m < kCoefficients; ++m) {
+        const Term& t = terms[m];
+        bool exact_sum = true;
+        double v = two_sum(t.sign[0] * q.x[t.point[0]][t.time[0]][c], t.sign[1] * q.x[t.point[1]][t.time[1]][c], exact_sum);
+        if (t.count == 4) {
+          const double w = two_sum(t.sign[2] * q.x[t.point[2]][t.time[2]][c],
+                                   t.sign[3] * q.x[t.point[3]][t.time[3]][c], exact_sum);
+          v = two_sum(v, w, exact_sum);
+        }
+        if (!exact_sum || !std::isfinite(v)) {
+          compute_exact();
+          v = exact[c][m].get_d();  // truncation: relative error below 2u
+        }
+        c_at(c, m) = v;
+        const double a = std::fabs(v);
+        if (a != 0 && (a < 0x1p-900 || a > 0x1p900)) filter_ok = false;
+      }
+  }
+  double& c_at(int coord, int m) { return c[coord][m]; }
+
+  void compute_exact() {
+    if (have_exact) return;
+    for (int c = 0; c < 3; ++c)
+      for (int m = 0; m < kCoefficients; ++m) {
+        const Term& t = terms[m];
+        mpq_class v = 0;
+        for (int i = 0; i < t.count; ++i) {
+          const mpq_class x(pair->x[t.point[i]][t.time[i]][c]);
+          if (t.sign[i] > 0) v += x;
+          else v -= x;
+        }
+        exact[c][m] = v;
+      }
+    have_exact = true;
+  }
+
+  int exact_sign(int c, double t, double u, double v) {
+    compute_exact();
+    const mpq_class T(t), U(u), V(v);
+    const auto& e = exact[c];
+    const mpq_class value = (e[C0] + e[CT] * T) + U * (e[CU] + e[CTU] * T) + V * (e[CV] + e[CTV] * T);
+    return sgn(value);
+  }
+};
+
+// Forward error of the evaluation below: at most 5 rounded operations on any path from a
+// coefficient to the result plus the coefficient's own rounding (relative error < 2u), so
+// |computed - exact| <= ~7u * S where S is the same expression on absolute values (Higham,
+// Accuracy and Stability of Numerical Algorithms, §3.1); the computed S is >= (1 - gamma_5) S,
+// and no product underflows (coefficients are in [2^-900, 2^900] or zero, t, u, v >= 2^-50 or
+// zero). When the computed S is 0 every term is exactly zero, so the value is exactly 0.
+constexpr double kUnitRoundoff = 0x1p-53;
+constexpr double kRelativeBound = 10.0 * kUnitRoundoff;
+
+// A box of parameters: dimension 0 is t, 1 is u, 2 is v. Corner i takes hi in dimension d when
+// bit d of i is set.
+struct Box {
+  double lo[3], hi[3];
+  int depth[3];
+  std::int64_t sequence;
+  int total_depth() const { return depth[0] + depth[1] + depth[2]; }
+};
+
+// Earliest t first; among equal t, the deeper (smaller) box; then creation order.
+struct LaterFirst {
+  bool operator()(const Box& a, const Box& b) const {
+    if (a.lo[0] != b.lo[0]) return a.lo[0] > b.lo[0];
+    if (a.total_depth() != b.total_depth()) return a.total_depth() < b.total_depth();
+    return a.sequence > b.sequence;
+  }
+};
+
+inline double corner(const Box& b, int i, int d) { return (i >> d) & 1 ? b.hi[d] : b.lo[d]; }
+
+// Evaluates the 8 corners of `b`; true when some coordinate has all 8 corner values of one
+// certified strict sign, so the box's image misses the origin.
+bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double values[3][8], CcdResult& stats) {
+  bool exclude = false;
+  for (int c = 0; c < 3; ++c) {
+    const double* k = poly.c[c];
+    int sign[8];
+    bool positive = false, negative = false, unknown = false;
+    for (int it = 0; it < 2; ++it) {
+      const double t = it ? b.hi[0] : b.lo[0];
+      const double g0 = k[C0] + k[CT] * t, gu = k[CU] + k[CTU] * t, gv = k[CV] + k[CTV] * t;
+      const double m0 = std::fabs(k[C0]) + std::fabs(k[CT]) * t, mu = std::fabs(k[CU]) + std::fabs(k[CTU]) * t,
+                   mv = std::fabs(k[CV]) + std::fabs(k[CTV]) * t;
+      for (int iu = 0; iu < 2; ++iu)
+        for (int iv = 0; iv < 2; ++iv) {
+          const double u = iu ? b.hi[1] : b.lo[1], v = iv ? b.hi[2] : b.lo[2];
+          const int i = it | iu << 1 | iv << 2;
+          const double value = g0 + (gu * u + gv * v);
+          const double magnitude = m0 + (mu * u + mv * v);
+          values[c][i] = value;
+          sign[i] = 2;  // undecided
+          if (!params.exact_only && poly.filter_ok) {
+            const double bound = kRelativeBound * magnitude;
+            if (value > bound) sign[i] = 1;
+            else if (value < -bound) sign[i] = -1;
+            else if (magnitude == 0) sign[i] = 0;
+          }
+          positive |= sign[i] == 1;
+          negative |= sign[i] == -1;
+          unknown |= sign[i] == 2;
+        }
+    }
+    if (exclude || (positive && negative)) continue;  // values still needed for the widths
+    bool zero = false;
+    for (int i = 0; i < 8; ++i) zero |= sign[i] == 0;
+    for (int i = 0; i < 8 && unknown && !zero && !(positive && negative); ++i) {
+      if (sign[i] != 2) continue;
+      ++stats.exact_signs;
+      sign[i] = poly.exact_sign(c, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      positive |= sign[i] == 1;
+      negative |= sign[i] == -1;
+      zero |= sign[i] == 0;
+    }
+    if (!zero && positive != negative) exclude = true;
+  }
+  return exclude;
+}
+
+enum class Verdict { Excluded, Accepted, Split };
+
+// Classifies a box: excluded, accepted as a contact (image narrower than the tolerance, or no
+// parameter left to split), or to be split (`split` is the parameter along which the corner
+// images move most).
+Verdict classify(Polynomial& poly, const Box& b, const CcdParams& params, CcdResult& stats, int& split) {
+  double values[3][8];
+  if (excluded(poly, b, params, values, stats)) return Verdict::Excluded;
+  double width = 0;
+  for (int c = 0; c < 3; ++c) {
+    double lo = values[c][0], hi = values[c][0];
+    for (int i = 1; i < 8; ++i) lo = std::fmin(lo, values[c][i]), hi = std::fmax(hi, values[c][i]);
+    width = std::fmax(width, hi - lo);
+  }
+  split = -1;
+  double best = -1;
+  for (int d = 0; d < 3; ++d) {
+    if (b.depth[d] >= params.max_depth) continue;
+    double change = 0;
+    for (int i = 0; i < 8; ++i)
+      if (!((i >> d) & 1))
+        for (int c = 0; c < 3; ++c) change = std::fmax(change, std::fabs(values[c][i | (1 << d)] - values[c][i]));
+    if (change > best) best = change, split = d;
+  }
+  return width < params.tolerance || split < 0 ? Verdict::Accepted : Verdict::Split;
+}
+
+// The two halves of `b` along `split` (earlier/lower half first); vertex-face boxes that miss
+// the triangle u + v <= 1 are dropped (the sum of two corners is exact).
+int halves(const Box& b, int split, Kind kind, std::int64_t& sequence, Box out[2]) {
+  const double mid = 0.5 * (b.lo[split] + b.hi[split]);
+  int n = 0;
+  for (int half = 0; half < 2; ++half) {
+    Box child = b;
+    (half ? child.lo[split] : child.hi[split]) = mid;
+    ++child.depth[split];
+    child.sequence = sequence++;
+    if (kind == Kind::VertexFace && child.lo[1] + child.lo[2] > 1) continue;
+    out[n++] = child;
+  }
+  return n;
+}
+
+void set_contact(const Box& b, Kind kind, CcdResult& r) {
+  r.toi = b.lo[0];
+  r.u = 0.5 * (b.lo[1] + b.hi[1]);
+  r.v = 0.5 * (b.lo[2] + b.hi[2]);
+  if (kind == Kind::VertexFace && r.u + r.v > 1) {
+    const double excess = 0.5 * (r.u + r.v - 1);
+    r.u -= excess, r.v -= excess;
+  }
+}
+
+CcdResult solve(const Pair& q, const CcdParams& params) {
+  if (!(params.tolerance > 0) || params.max_depth < 1 || params.max_depth > 50 || params.max_boxes < 1 ||
+      params.toi_boxes < 0)
+    throw ConfigError("ccd", "tolerance must be > 0, max_depth in [1, 50], max_boxes >= 1, toi_boxes >= 0");
+  for (int k = 0; k < 4; ++k)
+    for (int s = 0; s < 2; ++s)
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(q.x[k][s][c]))
+          throw Error("ccd: non-finite coordinate (point " + std::to_string(k) + ", time " + std::to_string(s) + ")");
+
+  CcdResult result;
+  Polynomial poly(q);
+  std::int64_t sequence = 0;
+  Box children[2];
+  int split = -1;
+
+  // Detection, depth first (the set of boxes examined for a miss does not depend on the order).
+  std::vector<Box> stack{Box{{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, sequence++}};
+  bool found = false;
+  while (!stack.empty() && !found) {
+    const Box b = stack.back();
+    stack.pop_back();
+    if (++result.boxes > params.max_boxes) {
+      // Give up conservatively: every root left has t >= the smallest t of the boxes left.
+      result.hit = result.capped = true;
+      set_contact(b, q.kind, result);
+      for (const Box& o : stack) result.toi = std::fmin(result.toi, o.lo[0]);
+      return result;
+    }
+    switch (classify(poly, b, params, result, split)) {
+      case Verdict::Excluded: break;
+      case Verdict::Accepted:
+        found = true;
+        set_contact(b, q.kind, result);
+        break;
+      case Verdict::Split:
+        for (int n = halves(b, split, q.kind, sequence, children); n > 0; --n) stack.push_back(children[n - 1]);
+        break;
+    }
+  }
+  if (!found) return result;
+  result.hit = true;
+
+  // Earliest contact: refine the boxes that start before the contact found, earliest first,
+  // within `toi_boxes`; the time of impact is the smallest start of what is left.
+  std::priority_queue<Box, std::vector<Box>, LaterFirst> queue;
+  for (const Box& b : stack)
+    if (b.lo[0] < result.toi) queue.push(b);
+  for (std::int64_t spent = 0; !queue.empty() && queue.top().lo[0] < result.toi; ++spent) {
+    if (spent >= params.toi_boxes) {
+      result.toi = queue.top().lo[0];
+      break;
+    }
+    const Box b = queue.top();
+    queue.pop();
+    ++result.boxes;
+    switch (classify(poly, b, params, result, split)) {
+      case Verdict::Excluded: break;
+      case Verdict::Accepted: set_contact(b, q.kind, result); break;
+      case Verdict::Split:
+        for (int n = halves(b, split, q.kind, sequence, children); n > 0; --n)
+          if (children[n - 1].lo[0] < result.toi) queue.push(children[n - 1]);
+        break;
+    }
+  }
+  return result;
+}
+
+void put(Pair& q, int k, const Vec3& start, const Vec3& end) {
+  for (int c = 0; c < 3; ++c) q.x[k][0][c] = start[c], q.x[k][1][c] = end[c];
+}
+
+Vec3 row(const Eigen::MatrixXd& x, int i, const char* what) {
+  if (x.cols() != 3) throw Error(std::string("ccd: ") + what + " must have 3 columns");
+  if (i < 0 || i >= x.rows())
+    throw Error(std::string("ccd: vertex ") + std::to_string(i) + " out of range for " + what + " with " +
+                std::to_string(x.rows()) + " rows");
+  return x.row(i).transpose();
+}
+
+}  // namespace
+
+CcdResult vertex_face_ccd(const Vec3& p0, const Vec3& f00, const Vec3& f10, const Vec3& f20,
+                          const Vec3& p1, const Vec3& f01, const Vec3& f11, const Vec3& f21,
+                          const CcdParams& params) {
+  Pair q{Kind::VertexFace, {}};
+  put(q, 0, p0, p1), put(q, 1, f00, f01), put(q, 2, f10, f11), put(q, 3, f20, f21);
+  return solve(q, params);
+}
+
+CcdResult edge_edge_ccd(const Vec3& a00, const Vec3& a10, const Vec3& b00, const Vec3& b10,
+                        const Vec3& a01, const Vec3& a11, const Vec3& b01, const Vec3& b11,
+                        const CcdParams& params) {
+  Pair q{Kind::EdgeEdge, {}};
+  put(q, 0, a00, a01), put(q, 1, a10, a11), put(q, 2, b00, b01), put(q, 3, b10, b11);
+  return solve(q, params);
+}
+
+CcdResult vertex_face_ccd(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, int vertex,
+                          const std::array<int, 3>& face, const CcdParams& params) {
+  if (x0.rows() != x1.rows()) throw Error("ccd: x0 and x1 have different numbers of rows");
+  return vertex_face_ccd(row(x0, vertex, "x0"), row(x0, face[0], "x0"), row(x0, face[1], "x0"),
+                         row(x0, face[2], "x0"), row(x1, vertex, "x1"), row(x1, face[0], "x1"),
+                         row(x1, face[1], "x1"), row(x1, face[2], "x1"), params);
+}
+
+CcdResult edge_edge_ccd(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1,
+                        const std::array<int, 2>& edge_a, const std::array<int, 2>& edge_b,
+                        const CcdParams& params) {
+  if (x0.rows() != x1.rows()) throw Error("ccd: x0 and x1 have different numbers of rows");
+  return edge_edge_ccd(row(x0, edge_a[0], "x0"), row(x0, edge_a[1], "x0"), row(x0, edge_b[0], "x0"),
+                       row(x0, edge_b[1], "x0"), row(x1, edge_a[0], "x1"), row(x1, edge_a[1], "x1"),
+                       row(x1, edge_b[0], "x1"), row(x1, edge_b[1], "x1"), params);
+}
+
+}  // namespace loom::physics::collision

@@ -1,0 +1,37 @@
+#pragma once
+// From scene cloths to meshes: generated sheets or OBJ files, placed by their transform, with
+// their initial velocity; and the vertices each handle selects. CGAL-free header (the mesh is
+// only forward-declared; include loom/core/cloth_mesh.hpp in the .cpp that uses it).
+#include <memory>
+#include <vector>
+
+#include "loom/experiments/scene.hpp"
+
+namespace loom::core {
+class ClothMesh;
+}
+
+namespace loom::experiments {
+
+// Deletes a ClothMesh where its type is complete, so holders need no CGAL headers.
+struct ClothMeshDeleter {
+  void operator()(core::ClothMesh* m) const;
+};
+using ClothMeshPtr = std::unique_ptr<core::ClothMesh, ClothMeshDeleter>;
+
+// The mesh of cloth `c`: world x = transform(sheet or OBJ positions), u = sheet coordinates or
+// vt * uv_scale (or the mesh plane when the OBJ has no vt), v = the cloth's velocity, x0 = x.
+// Throws ParseError / MeshError / ConfigError with the cloth's key path.
+ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path);
+
+// Mesh vertex indices selected by a handle: its `vertices` (initial ids, checked against the
+// vertex count) and every vertex whose material coordinate lies inside its `region` (closed
+// box); sorted, unique. Throws ConfigError (with `key_path`) for an id out of range or a
+// selection that is empty.
+std::vector<int> select_handle_vertices(const core::ClothMesh& mesh, const HandleSpec& h,
+                                        const std::string& key_path);
+
+// Sets or clears the pinned flag of mesh vertex `vertex` (a mesh vertex index).
+void set_pinned(core::ClothMesh& mesh, int vertex, bool pinned);
+
+}  // namespace loom::experiments

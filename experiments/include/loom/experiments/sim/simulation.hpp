@@ -1,0 +1,97 @@
+#pragma once
+// The simulation loop (ARCHITECTURE.md, data flow of one frame): scene -> cloth meshes ->
+// physics arrays; every step: handles to their scripted targets, one implicit step per cloth;
+// every frame: the frame hook (where remeshing and separation slot in), then the meshes are
+// synchronised and the frame's telemetry is returned. CGAL-free header.
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "loom/core/mesh_arrays.hpp"
+#include "loom/core/params_io.hpp"
+#include "loom/experiments/scene.hpp"
+#include "loom/experiments/sim/scene_mesh.hpp"
+#include "loom/physics/integrator.hpp"
+#include "loom/physics/state.hpp"
+
+namespace loom::experiments {
+
+// One line of telemetry.jsonl.
+struct FrameTelemetry {
+  int frame = 0;
+  double time = 0;           // s
+  int vertices = 0, faces = 0;
+  double wall_s = 0;         // wall-clock seconds of the frame
+  std::vector<std::pair<std::string, double>> phases;  // seconds per phase, in a fixed order
+  double kinetic_energy = 0;   // J
+  double elastic_energy = 0;   // J (stretching + bending at the frame's positions)
+  long steps = 0;              // time steps taken so far
+  int linear_iterations = 0;   // CG iterations this frame (0 with the direct solver)
+  int constraint_outer_iterations = 0, constraint_inner_iterations = 0;  // strain limiting
+  double min_stretch = 1, max_stretch = 1;  // principal stretches over all faces
+  core::json to_json() const;
+};
+
+// A handle resolved against its cloth: mesh vertex indices and their initial world positions.
+struct ResolvedHandle {
+  int cloth = 0;
+  bool soft = false;
+  Motion motion;
+  std::vector<int> mesh_vertices;
+  std::vector<Eigen::Vector3d> rest_positions;  // world positions at t = 0
+};
+
+class Simulation {
+ public:
+  // Builds every cloth (throws ConfigError/MeshError/ParseError with key paths).
+  explicit Simulation(Scene scene);
+  ~Simulation();
+
+  // Called once per frame after the physics steps; remeshing and separation go here. A hook
+  // that changes a mesh's topology must call resync_from_mesh for that cloth.
+  using FrameHook = std::function<void(Simulation&, int frame)>;
+  void set_frame_hook(FrameHook hook) { hook_ = std::move(hook); }
+
+  // Runs frame_steps time steps, the hook, and synchronises the meshes. Throws SolverError
+  // ("frame F, step N: ..."); the states then hold the last good step.
+  FrameTelemetry advance_frame();
+  // Telemetry of the current state without stepping (frame 0).
+  FrameTelemetry snapshot() const;
+
+  // Writes x, x0, v of every state back onto its mesh.
+  void sync_meshes();
+  // Re-exports cloth c's arrays from its mesh and rebuilds its state (after a topology change).
+  void resync_from_mesh(int c);
+
+  const Scene& scene() const { return scene_; }
+  int frame() const { return frame_; }
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  int num_cloths() const { return static_cast<int>(cloths_.size()); }
+  core::ClothMesh& mesh(int c) { return *cloths_[c].mesh; }
+  const core::ClothMesh& mesh(int c) const { return *cloths_[c].mesh; }
+  physics::State& state(int c) { return cloths_[c].state; }
+  const physics::State& state(int c) const { return cloths_[c].state; }
+  const std::vector<ResolvedHandle>& handles() const { return handles_; }
+
+ private:
+  struct Cloth {
+    ClothMeshPtr mesh;
+    core::MeshArrays arrays;
+    physics::State state;
+    std::unique_ptr<physics::Integrator> integrator;
+  };
+  physics::StepInputs step_inputs(int c, double t_next) const;
+
+  Scene scene_;
+  std::vector<Cloth> cloths_;
+  std::vector<ResolvedHandle> handles_;
+  FrameHook hook_;
+  int frame_ = 0;
+  double time_ = 0;
+  long steps_ = 0;
+};
+
+}  // namespace loom::experiments

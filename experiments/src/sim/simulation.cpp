@@ -1,0 +1,183 @@
+// The simulation loop: handles, implicit steps, the per-frame hook, telemetry (CGAL-free).
+#include "loom/experiments/sim/simulation.hpp"
+
+#include <chrono>
+
+#include "loom/core/errors.hpp"
+#include "loom/core/export.hpp"
+#include "loom/experiments/sim/motion.hpp"
+#include "loom/physics/strain_limiting.hpp"
+
+namespace loom::experiments {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Phase names, in the order telemetry lists them.
+const char* const kPhases[] = {"assembly", "linear_solve", "strain_limiting", "remesh"};
+}  // namespace
+
+core::json FrameTelemetry::to_json() const {
+  core::json j;
+  j["frame"] = frame;
+  j["time"] = time;
+  j["vertices"] = vertices;
+  j["faces"] = faces;
+  j["wall_s"] = wall_s;
+  core::json ph = core::json::object();
+  for (const auto& [name, s] : phases) ph[name] = s;
+  j["phases"] = ph;
+  j["kinetic_energy"] = kinetic_energy;
+  j["elastic_energy"] = elastic_energy;
+  j["steps"] = steps;
+  j["solver_iterations"] = {{"linear", linear_iterations},
+                            {"strain_limit_outer", constraint_outer_iterations},
+                            {"strain_limit_inner", constraint_inner_iterations}};
+  j["min_stretch"] = min_stretch;
+  j["max_stretch"] = max_stretch;
+  return j;
+}
+
+Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
+  for (std::size_t c = 0; c < scene_.cloths.size(); ++c) {
+    Cloth cl;
+    cl.mesh = build_cloth(scene_.cloths[c], "cloths[" + std::to_string(c) + "]");
+    cloths_.push_back(std::move(cl));
+  }
+  for (std::size_t h = 0; h < scene_.handles.size(); ++h) {
+    const HandleSpec& spec = scene_.handles[h];
+    ResolvedHandle rh;
+    rh.cloth = spec.cloth;
+    rh.soft = spec.soft;
+    rh.motion = spec.motion;
+    rh.mesh_vertices = select_handle_vertices(*cloths_[spec.cloth].mesh, spec, "handles[" + std::to_string(h) + "]");
+    if (!rh.soft)
+      for (int v : rh.mesh_vertices) set_pinned(*cloths_[spec.cloth].mesh, v, true);
+    handles_.push_back(std::move(rh));
+  }
+  for (int c = 0; c < num_cloths(); ++c) {
+    resync_from_mesh(c);
+    cloths_[c].integrator = std::make_unique<physics::Integrator>(scene_.integrator, scene_.solver);
+  }
+  for (auto& h : handles_) {
+    const core::MeshArrays& a = cloths_[h.cloth].arrays;
+    for (int v : h.mesh_vertices) h.rest_positions.push_back(a.x.row(a.index.to_dense[v]).transpose());
+  }
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::resync_from_mesh(int c) {
+  Cloth& cl = cloths_[c];
+  cl.arrays = core::export_arrays(*cl.mesh);
+  const long version = cl.state.topology_version;
+  cl.state = physics::build_state(cl.arrays, scene_.cloths[c].material);
+  cl.state.topology_version = version + 1;  // never equal to a pattern built before
+}
+
+void Simulation::sync_meshes() {
+  for (auto& cl : cloths_) {
+    physics::copy_to_arrays(cl.state, cl.arrays);
+    core::import_arrays(*cl.mesh, cl.arrays);
+  }
+}
+
+physics::StepInputs Simulation::step_inputs(int c, double t_next) const {
+  const Cloth& cl = cloths_[c];
+  physics::StepInputs in;
+  in.dt = scene_.frame_time / scene_.frame_steps;
+  in.step_index = steps_;
+  in.forces.gravity = scene_.gravity;
+  in.forces.wind.velocity = scene_.wind.velocity;
+  in.forces.wind.density = scene_.wind.density;
+  in.forces.wind.drag = scene_.wind.drag;
+  in.forces.handle_stiffness = scene_.integrator.handle_stiffness;
+  std::vector<Eigen::Vector3d> soft_targets, pin_targets;
+  for (const auto& h : handles_) {
+    if (h.cloth != c) continue;
+    const Pose pose = motion_pose(h.motion, t_next);
+    for (std::size_t k = 0; k < h.mesh_vertices.size(); ++k) {
+      const int dense = cl.arrays.index.to_dense[h.mesh_vertices[k]];
+      const Eigen::Vector3d target = pose.apply(h.rest_positions[k]);
+      if (h.soft) {
+        in.forces.handle_vertices.push_back(dense);
+        soft_targets.push_back(target);
+      } else {
+        in.pin_vertices.push_back(dense);
+        pin_targets.push_back(target);
+      }
+    }
+  }
+  in.forces.handle_targets.resize(static_cast<int>(soft_targets.size()), 3);
+  for (std::size_t k = 0; k < soft_targets.size(); ++k) in.forces.handle_targets.row(k) = soft_targets[k].transpose();
+  in.pin_targets.resize(static_cast<int>(pin_targets.size()), 3);
+  for (std::size_t k = 0; k < pin_targets.size(); ++k) in.pin_targets.row(k) = pin_targets[k].transpose();
+  return in;
+}
+
+FrameTelemetry Simulation::advance_frame() {
+  const auto t_frame = Clock::now();
+  double phase[4] = {0, 0, 0, 0};
+  FrameTelemetry tel;
+  const double dt = scene_.frame_time / scene_.frame_steps;
+  for (int s = 0; s < scene_.frame_steps; ++s) {
+    const double t_next = time_ + dt;
+    for (int c = 0; c < num_cloths(); ++c) {
+      Cloth& cl = cloths_[c];
+      physics::StepReport r;
+      try {
+        r = cl.integrator->step(cl.state, step_inputs(c, t_next));
+      } catch (const SolverError& e) {
+        throw SolverError("frame " + std::to_string(frame_ + 1) +
+                          (num_cloths() > 1 ? ", cloth " + std::to_string(c) : std::string()) + ", " + e.what());
+      }
+      phase[0] += r.seconds_assembly;
+      phase[1] += r.seconds_solve;
+      phase[2] += r.seconds_strain_limits;
+      tel.linear_iterations += r.linear_iterations;
+      tel.constraint_outer_iterations += r.strain_limits.outer_iterations;
+      tel.constraint_inner_iterations += r.strain_limits.inner_iterations;
+    }
+    time_ = t_next;
+    ++steps_;
+  }
+  ++frame_;
+  const auto t_hook = Clock::now();
+  if (hook_) hook_(*this, frame_);
+  phase[3] = seconds_since(t_hook);
+  sync_meshes();
+  FrameTelemetry snap = snapshot();
+  snap.linear_iterations = tel.linear_iterations;
+  snap.constraint_outer_iterations = tel.constraint_outer_iterations;
+  snap.constraint_inner_iterations = tel.constraint_inner_iterations;
+  snap.phases.clear();
+  for (int k = 0; k < 4; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);
+  snap.wall_s = seconds_since(t_frame);
+  return snap;
+}
+
+FrameTelemetry Simulation::snapshot() const {
+  FrameTelemetry t;
+  t.frame = frame_;
+  t.time = time_;
+  t.steps = steps_;
+  t.min_stretch = INFINITY, t.max_stretch = -INFINITY;
+  for (const auto& cl : cloths_) {
+    t.vertices += cl.state.num_vertices();
+    t.faces += cl.state.num_faces();
+    t.kinetic_energy += physics::kinetic_energy(cl.state);
+    physics::AssemblyOptions opt;
+    opt.terms = physics::EnergyTerms{true, true, false, false, false};
+    physics::AssemblyResult res;
+    physics::assemble(cl.state, {}, opt, nullptr, res);
+    t.elastic_energy += res.elastic_energy();
+    const Eigen::Vector2d r = physics::principal_stretch_range(cl.state);
+    t.min_stretch = std::min(t.min_stretch, r[0]);
+    t.max_stretch = std::max(t.max_stretch, r[1]);
+  }
+  for (const char* p : kPhases) t.phases.emplace_back(p, 0.0);
+  return t;
+}
+
+}  // namespace loom::experiments

@@ -1,0 +1,154 @@
+#pragma once
+// Broad phase (METHOD.md §5): bounding-volume hierarchies of swept axis-aligned boxes over the
+// vertices, edges and faces of a triangle mesh given as flat arrays, refitted each step, and the
+// candidate vertex-face and edge-edge pairs whose boxes overlap (adjacent primitives skipped).
+// CGAL-free; the traversal order is fixed, so results are reproducible.
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace loom::physics::collision {
+
+struct Aabb {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(0), hi = Eigen::Vector3d::Constant(0);
+  bool overlaps(const Aabb& o) const {
+    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+  }
+  void expand(const Aabb& o) { lo = lo.cwiseMin(o.lo), hi = hi.cwiseMax(o.hi); }
+};
+
+// A hierarchy over a fixed list of boxes: built once (median splits on the longest axis of the
+// box centres), refitted when the boxes move.
+class Bvh {
+ public:
+  void build(const std::vector<Aabb>& boxes);
+  // Same number of boxes as at build; keeps the tree, recomputes the node boxes.
+  void refit(const std::vector<Aabb>& boxes);
+  std::size_t size() const { return count_; }
+  // Calls f(i, j) for every i of this tree and j of `other` whose boxes overlap.
+  template <class F>
+  void overlaps(const Bvh& other, F&& f) const;
+  // Calls f(i, j), i < j, for every overlapping pair within this tree.
+  template <class F>
+  void self_overlaps(F&& f) const;
+
+ private:
+  struct Node {
+    Aabb box;
+    int left = -1, right = -1;  // children, or -1 for a leaf
+    int begin = 0, end = 0;     // leaf: primitives order_[begin, end)
+  };
+  int build_node(const std::vector<Aabb>& boxes, int begin, int end);
+  std::vector<Node> nodes_;
+  std::vector<int> order_;
+  std::vector<Aabb> leaf_boxes_;  // the boxes of the primitives, in order_
+  std::size_t count_ = 0;
+};
+
+// The unique edges (sorted vertex pair, sorted list) of a triangle list (m x 3).
+std::vector<std::array<int, 2>> mesh_edges(const Eigen::MatrixXi& faces);
+
+// The swept boxes of a mesh's vertices, edges and faces over x0 -> x1 (n x 3 each), grown by
+// `padding` (m) on every side, with their hierarchies.
+class SweptMesh {
+ public:
+  SweptMesh(const Eigen::MatrixXi& faces, int vertex_count);
+  // Recomputes the boxes from the positions (the first call builds, later calls refit).
+  void update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, double padding);
+  const Eigen::MatrixXi& faces() const { return faces_; }
+  const std::vector<std::array<int, 2>>& edges() const { return edges_; }
+  int vertex_count() const { return vertex_count_; }
+  const std::vector<Aabb>& vertex_boxes() const { return vertex_boxes_; }
+  const std::vector<Aabb>& edge_boxes() const { return edge_boxes_; }
+  const std::vector<Aabb>& face_boxes() const { return face_boxes_; }
+  const Bvh& vertex_bvh() const { return vertex_bvh_; }
+  const Bvh& edge_bvh() const { return edge_bvh_; }
+  const Bvh& face_bvh() const { return face_bvh_; }
+
+ private:
+  Eigen::MatrixXi faces_;
+  std::vector<std::array<int, 2>> edges_;
+  int vertex_count_;
+  bool built_ = false;
+  std::vector<Aabb> vertex_boxes_, edge_boxes_, face_boxes_;
+  Bvh vertex_bvh_, edge_bvh_, face_bvh_;
+};
+
+// Candidate pairs, sorted. Between two meshes A and B: vertex_face holds (vertex of A, face of
+// B), face_vertex (face of A, vertex of B), edge_edge (edge of A, edge of B), edges indexing
+// SweptMesh::edges(). Within one mesh: vertex_face (vertex, face) with the vertex not a corner
+// of the face, edge_edge (e, f) with e < f and no shared vertex; face_vertex is empty.
+struct CandidatePairs {
+  std::vector<std::array<int, 2>> vertex_face, face_vertex, edge_edge;
+};
+CandidatePairs candidate_pairs(const SweptMesh& a, const SweptMesh& b);
+CandidatePairs self_candidate_pairs(const SweptMesh& mesh);
+
+// Overlapping face pairs: between meshes (face of A, face of B), or within one mesh (f < g,
+// faces sharing a vertex skipped).
+std::vector<std::array<int, 2>> face_pairs(const SweptMesh& a, const SweptMesh& b);
+std::vector<std::array<int, 2>> self_face_pairs(const SweptMesh& mesh);
+
+template <class F>
+void Bvh::overlaps(const Bvh& other, F&& f) const {
+  if (nodes_.empty() || other.nodes_.empty()) return;
+  std::vector<std::array<int, 2>> stack{{0, 0}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    const Node& na = nodes_[a];
+    const Node& nb = other.nodes_[b];
+    if (!na.box.overlaps(nb.box)) continue;
+    const bool leaf_a = na.left < 0, leaf_b = nb.left < 0;
+    if (leaf_a && leaf_b) {
+      for (int i = na.begin; i < na.end; ++i)
+        for (int j = nb.begin; j < nb.end; ++j)
+          if (leaf_boxes_[i].overlaps(other.leaf_boxes_[j])) f(order_[i], other.order_[j]);
+    } else if (leaf_b || (!leaf_a && na.end - na.begin >= nb.end - nb.begin)) {
+      stack.push_back({na.right, b}), stack.push_back({na.left, b});
+    } else {
+      stack.push_back({a, nb.right}), stack.push_back({a, nb.left});
+    }
+  }
+}
+
+template <class F>
+void Bvh::self_overlaps(F&& f) const {
+  if (nodes_.empty()) return;
+  // (a, a) visits the pairs within node a; (a, b), a != b, the pairs across two disjoint nodes.
+  std::vector<std::array<int, 2>> stack{{0, 0}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    const Node& na = nodes_[a];
+    const Node& nb = nodes_[b];
+    if (a == b) {
+      if (na.left < 0) {
+        for (int i = na.begin; i < na.end; ++i)
+          for (int j = i + 1; j < na.end; ++j)
+            if (leaf_boxes_[i].overlaps(leaf_boxes_[j]))
+              f(std::min(order_[i], order_[j]), std::max(order_[i], order_[j]));
+      } else {
+        stack.push_back({na.left, na.right});
+        stack.push_back({na.right, na.right});
+        stack.push_back({na.left, na.left});
+      }
+      continue;
+    }
+    if (!na.box.overlaps(nb.box)) continue;
+    const bool leaf_a = na.left < 0, leaf_b = nb.left < 0;
+    if (leaf_a && leaf_b) {
+      for (int i = na.begin; i < na.end; ++i)
+        for (int j = nb.begin; j < nb.end; ++j)
+          if (leaf_boxes_[i].overlaps(leaf_boxes_[j]))
+            f(std::min(order_[i], order_[j]), std::max(order_[i], order_[j]));
+    } else if (leaf_b || (!leaf_a && na.end - na.begin >= nb.end - nb.begin)) {
+      stack.push_back({na.right, b}), stack.push_back({na.left, b});
+    } else {
+      stack.push_back({a, nb.right}), stack.push_back({a, nb.left});
+    }
+  }
+}
+
+}  // namespace loom::physics::collision

@@ -1,0 +1,191 @@
+// Swept-box hierarchies and candidate pairs (see bvh.hpp).
+#include "loom/physics/collision/bvh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "loom/core/errors.hpp"
+
+namespace loom::physics::collision {
+namespace {
+
+constexpr int kLeafSize = 4;  // primitives per leaf
+
+}  // namespace
+
+void Bvh::build(const std::vector<Aabb>& boxes) {
+  count_ = boxes.size();
+  nodes_.clear();
+  order_.resize(count_);
+  std::iota(order_.begin(), order_.end(), 0);
+  if (count_ == 0) return;
+  nodes_.reserve(2 * count_ / kLeafSize + 2);
+  build_node(boxes, 0, static_cast<int>(count_));
+  refit(boxes);
+}
+
+int Bvh::build_node(const std::vector<Aabb>& boxes, int begin, int end) {
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{});
+  nodes_[index].begin = begin, nodes_[index].end = end;
+  if (end - begin <= kLeafSize) return index;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i = begin; i < end; ++i) {
+    const Eigen::Vector3d c = boxes[order_[i]].lo + boxes[order_[i]].hi;
+    lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  }
+  int axis;
+  (hi - lo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  // Ties broken by index so the tree does not depend on the sort's internals.
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, [&](int a, int b) {
+    const double ca = boxes[a].lo[axis] + boxes[a].hi[axis], cb = boxes[b].lo[axis] + boxes[b].hi[axis];
+    return ca < cb || (ca == cb && a < b);
+  });
+  const int left = build_node(boxes, begin, mid);
+  const int right = build_node(boxes, mid, end);
+  nodes_[index].left = left, nodes_[index].right = right;
+  return index;
+}
+
+void Bvh::refit(const std::vector<Aabb>& boxes) {
+  if (boxes.size() != count_)
+    throw Error("bvh refit: " + std::to_string(boxes.size()) + " boxes, built over " + std::to_string(count_));
+  leaf_boxes_.resize(count_);
+  for (std::size_t k = 0; k < count_; ++k) leaf_boxes_[k] = boxes[order_[k]];
+  // Children come after their parent, so a reverse sweep sees children first.
+  for (int n = static_cast<int>(nodes_.size()) - 1; n >= 0; --n) {
+    Node& node = nodes_[n];
+    if (node.left < 0) {
+      node.box = leaf_boxes_[node.begin];
+      for (int i = node.begin + 1; i < node.end; ++i) node.box.expand(leaf_boxes_[i]);
+    } else {
+      node.box = nodes_[node.left].box;
+      node.box.expand(nodes_[node.right].box);
+    }
+  }
+}
+
+std::vector<std::array<int, 2>> mesh_edges(const Eigen::MatrixXi& faces) {
+  std::vector<std::array<int, 2>> edges;
+  edges.reserve(3 * faces.rows());
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces(f, k), b = faces(f, (k + 1) % 3);
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+SweptMesh::SweptMesh(const Eigen::MatrixXi& faces, int vertex_count) : faces_(faces), vertex_count_(vertex_count) {
+  if (faces.rows() > 0 && faces.cols() != 3) throw Error("swept mesh: faces must have 3 columns");
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (faces(f, k) < 0 || faces(f, k) >= vertex_count)
+        throw Error("swept mesh: face " + std::to_string(f) + " uses vertex " + std::to_string(faces(f, k)) +
+                    " out of range (" + std::to_string(vertex_count) + " vertices)");
+  edges_ = mesh_edges(faces);
+}
+
+void SweptMesh::update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, double padding) {
+  if (x0.rows() != vertex_count_ || x1.rows() != vertex_count_ || x0.cols() != 3 || x1.cols() != 3)
+    throw Error("swept mesh: positions must be " + std::to_string(vertex_count_) + " x 3");
+  if (!(padding >= 0)) throw Error("swept mesh: padding must be >= 0");
+  vertex_boxes_.resize(vertex_count_);
+  for (int v = 0; v < vertex_count_; ++v) {
+    Aabb& b = vertex_boxes_[v];
+    b.lo = x0.row(v).transpose().cwiseMin(x1.row(v).transpose());
+    b.hi = x0.row(v).transpose().cwiseMax(x1.row(v).transpose());
+    if (!b.lo.allFinite() || !b.hi.allFinite()) throw Error("swept mesh: vertex " + std::to_string(v) + " is not finite");
+    if (padding > 0)
+      for (int c = 0; c < 3; ++c)  // rounded outwards, so the padding is never short
+        b.lo[c] = std::nextafter(b.lo[c] - padding, -HUGE_VAL), b.hi[c] = std::nextafter(b.hi[c] + padding, HUGE_VAL);
+  }
+  edge_boxes_.resize(edges_.size());
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    edge_boxes_[e] = vertex_boxes_[edges_[e][0]];
+    edge_boxes_[e].expand(vertex_boxes_[edges_[e][1]]);
+  }
+  face_boxes_.resize(faces_.rows());
+  for (int f = 0; f < faces_.rows(); ++f) {
+    face_boxes_[f] = vertex_boxes_[faces_(f, 0)];
+    face_boxes_[f].expand(vertex_boxes_[faces_(f, 1)]);
+    face_boxes_[f].expand(vertex_boxes_[faces_(f, 2)]);
+  }
+  if (!built_) {
+    vertex_bvh_.build(vertex_boxes_), edge_bvh_.build(edge_boxes_), face_bvh_.build(face_boxes_);
+    built_ = true;
+  } else {
+    vertex_bvh_.refit(vertex_boxes_), edge_bvh_.refit(edge_boxes_), face_bvh_.refit(face_boxes_);
+  }
+}
+
+namespace {
+
+void sort_pairs(std::vector<std::array<int, 2>>& p) { std::sort(p.begin(), p.end()); }
+
+bool face_has(const Eigen::MatrixXi& faces, int f, int v) {
+  return faces(f, 0) == v || faces(f, 1) == v || faces(f, 2) == v;
+}
+
+void require_updated(const SweptMesh& m) {
+  if (static_cast<int>(m.vertex_boxes().size()) != m.vertex_count())
+    throw Error("swept mesh: update() positions before asking for pairs");
+}
+
+}  // namespace
+
+CandidatePairs candidate_pairs(const SweptMesh& a, const SweptMesh& b) {
+  require_updated(a), require_updated(b);
+  CandidatePairs out;
+  a.vertex_bvh().overlaps(b.face_bvh(), [&](int v, int f) { out.vertex_face.push_back({v, f}); });
+  a.face_bvh().overlaps(b.vertex_bvh(), [&](int f, int v) { out.face_vertex.push_back({f, v}); });
+  a.edge_bvh().overlaps(b.edge_bvh(), [&](int e, int g) { out.edge_edge.push_back({e, g}); });
+  sort_pairs(out.vertex_face), sort_pairs(out.face_vertex), sort_pairs(out.edge_edge);
+  return out;
+}
+
+CandidatePairs self_candidate_pairs(const SweptMesh& mesh) {
+  require_updated(mesh);
+  CandidatePairs out;
+  const auto& faces = mesh.faces();
+  const auto& edges = mesh.edges();
+  mesh.vertex_bvh().overlaps(mesh.face_bvh(), [&](int v, int f) {
+    if (!face_has(faces, f, v)) out.vertex_face.push_back({v, f});
+  });
+  mesh.edge_bvh().self_overlaps([&](int e, int g) {
+    const auto& p = edges[e];
+    const auto& q = edges[g];
+    if (p[0] != q[0] && p[0] != q[1] && p[1] != q[0] && p[1] != q[1]) out.edge_edge.push_back({e, g});
+  });
+  sort_pairs(out.vertex_face), sort_pairs(out.edge_edge);
+  return out;
+}
+
+std::vector<std::array<int, 2>> face_pairs(const SweptMesh& a, const SweptMesh& b) {
+  require_updated(a), require_updated(b);
+  std::vector<std::array<int, 2>> out;
+  a.face_bvh().overlaps(b.face_bvh(), [&](int f, int g) { out.push_back({f, g}); });
+  sort_pairs(out);
+  return out;
+}
+
+std::vector<std::array<int, 2>> self_face_pairs(const SweptMesh& mesh) {
+  require_updated(mesh);
+  std::vector<std::array<int, 2>> out;
+  const auto& faces = mesh.faces();
+  mesh.face_bvh().self_overlaps([&](int f, int g) {
+    for (int k = 0; k < 3; ++k)
+      if (face_has(faces, g, faces(f, k))) return;
+    out.push_back({f, g});
+  });
+  sort_pairs(out);
+  return out;
+}
+
+}  // namespace loom::physics::collision

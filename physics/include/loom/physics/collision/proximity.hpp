@@ -1,0 +1,59 @@
+#pragma once
+// Proximity (METHOD.md §5): vertex-face and edge-edge pairs closer than a distance (2 x
+// repulsion_thickness), with closest points as barycentric weights and a contact normal, for the
+// constraint g = n . sum_k w_k x_k - d >= 0. CGAL-free.
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "loom/physics/collision/bvh.hpp"
+#include "loom/physics/params.hpp"
+
+namespace loom::physics::collision {
+
+// METHOD.md §5: proximity pairs are searched within 2 x repulsion_thickness.
+inline double proximity_distance(const CollisionParams& p) { return 2.0 * p.repulsion_thickness; }
+
+// Closest point of triangle (a, b, c) to p, as barycentric weights of a, b, c (>= 0, sum 1).
+Eigen::Vector3d closest_point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+// Closest points of segments p0-p1 and q0-q1: parameters (s, t) in [0, 1] of p0 + s (p1 - p0) and
+// q0 + t (q1 - q0).
+Eigen::Vector2d closest_points_segments(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                        const Eigen::Vector3d& q0, const Eigen::Vector3d& q1);
+
+struct ProximityPair {
+  enum class Kind { VertexFace, EdgeEdge } kind = Kind::VertexFace;
+  // VF: (vertex, face) indices; EE: indices into SweptMesh::edges() of the two meshes.
+  int first = -1, second = -1;
+  // Which mesh each of the four vertices belongs to is given by the query: VF vertices are
+  // (vertex, face corners...), EE (edge a ends, edge b ends).
+  std::array<int, 4> vertices{};
+  // Closest-point weights: sum_k weights[k] x[vertices[k]] is the separation vector
+  // (VF: 1, -b0, -b1, -b2; EE: 1-s, s, -(1-t), -t).
+  std::array<double, 4> weights{};
+  double distance = 0;       // |separation|
+  Eigen::Vector3d normal;    // unit: the separation direction, or the face / edge-cross normal
+                             // (oriented along the separation) when the distance is 0
+};
+
+// Pairs within one mesh (adjacent primitives skipped), positions x (n x 3). Updates the mesh's
+// boxes to x padded by distance/2.
+std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance);
+// Pairs between mesh a (positions xa) and mesh b (xb): VF with a's vertices and b's faces,
+// then b's vertices against a's faces (`first` is then b's vertex, `second` a's face, and the
+// returned `vertices` index b then a), then EE (a's edge, b's edge).
+struct ProximityBetween {
+  std::vector<ProximityPair> a_vertex_b_face, b_vertex_a_face, edge_edge;
+};
+ProximityBetween proximity(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b, const Eigen::MatrixXd& xb,
+                           double distance);
+
+// One pair's closest points (no distance filter).
+ProximityPair vertex_face_proximity(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c);
+ProximityPair edge_edge_proximity(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                  const Eigen::Vector3d& q1);
+
+}  // namespace loom::physics::collision

@@ -1,0 +1,182 @@
+// Closest points and proximity pairs (see proximity.hpp).
+#include "loom/physics/collision/proximity.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "loom/core/errors.hpp"
+
+namespace loom::physics::collision {
+
+using Eigen::Vector3d;
+
+Vector3d closest_point_triangle(const Vector3d& p, const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+  // Voronoi regions of the vertices, edges and interior (Ericson, Real-Time Collision Detection §5.1.5).
+  const Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 - d3 > 0 ? d1 / (d1 - d3) : 0;
+    return {1 - v, v, 0};
+  }
+  const Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 - d6 > 0 ? d2 / (d2 - d6) : 0;
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) + (d5 - d6) > 0 ? (d4 - d3) / ((d4 - d3) + (d5 - d6)) : 0;
+    return {0, 1 - w, w};
+  }
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) {  // degenerate (zero-area) triangle: best of the three edges
+    Vector3d best(1, 0, 0);
+    double best_d = (p - a).squaredNorm();
+    const Vector3d* corners[3] = {&a, &b, &c};
+    for (int k = 0; k < 3; ++k) {
+      const Vector3d& e0 = *corners[k];
+      const Vector3d& e1 = *corners[(k + 1) % 3];
+      const double len2 = (e1 - e0).squaredNorm();
+      const double s = len2 > 0 ? std::clamp((p - e0).dot(e1 - e0) / len2, 0.0, 1.0) : 0.0;
+      const double d = (p - (e0 + s * (e1 - e0))).squaredNorm();
+      if (d < best_d) {
+        best_d = d;
+        best.setZero();
+        best[k] = 1 - s, best[(k + 1) % 3] = s;
+      }
+    }
+    return best;
+  }
+  const double v = vb / sum, w = vc / sum;
+  return {1 - v - w, v, w};
+}
+
+Eigen::Vector2d closest_points_segments(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
+                                        const Vector3d& q1) {
+  // Ericson, Real-Time Collision Detection §5.1.9, with the degenerate (point) segments.
+  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  if (a <= 0 && e <= 0) return {0, 0};
+  if (a <= 0) return {0, std::clamp(f / e, 0.0, 1.0)};
+  const double c = d1.dot(r);
+  if (e <= 0) return {std::clamp(-c / a, 0.0, 1.0), 0};
+  const double b = d1.dot(d2), denom = a * e - b * b;
+  double s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0, s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    t = 1, s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return {s, t};
+}
+
+namespace {
+
+// The contact normal: when the closest points are interior (`interior`) the plane normal
+// `plane` (face normal, or cross product of the edges) oriented along the separation, which
+// stays well defined as the distance goes to zero; else the separation direction; +z if both
+// vanish.
+Vector3d contact_normal(const Vector3d& separation, const Vector3d& plane, bool interior) {
+  const double m = plane.norm();
+  if (interior && m > 0) return separation.dot(plane) < 0 ? Vector3d(-plane / m) : Vector3d(plane / m);
+  const double n = separation.norm();
+  if (n > 0) return separation / n;
+  return m > 0 ? Vector3d(plane / m) : Vector3d(0, 0, 1);
+}
+
+}  // namespace
+
+ProximityPair vertex_face_proximity(const Vector3d& p, const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+  const Vector3d w = closest_point_triangle(p, a, b, c);
+  ProximityPair pair;
+  pair.kind = ProximityPair::Kind::VertexFace;
+  pair.weights = {1, -w[0], -w[1], -w[2]};
+  const Vector3d separation = p - (w[0] * a + w[1] * b + w[2] * c);
+  pair.distance = separation.norm();
+  pair.normal = contact_normal(separation, (b - a).cross(c - a), w.minCoeff() > 0);
+  return pair;
+}
+
+ProximityPair edge_edge_proximity(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
+  const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
+  const double s = st[0], t = st[1];
+  ProximityPair pair;
+  pair.kind = ProximityPair::Kind::EdgeEdge;
+  pair.weights = {1 - s, s, -(1 - t), -t};
+  const Vector3d separation = (p0 + s * (p1 - p0)) - (q0 + t * (q1 - q0));
+  pair.distance = separation.norm();
+  pair.normal = contact_normal(separation, (p1 - p0).cross(q1 - q0), s > 0 && s < 1 && t > 0 && t < 1);
+  return pair;
+}
+
+namespace {
+
+Vector3d at(const Eigen::MatrixXd& x, int i) { return x.row(i).transpose(); }
+
+void check_distance(double distance) {
+  if (!(distance > 0) || !std::isfinite(distance)) throw Error("proximity: distance must be positive and finite");
+}
+
+void vf_pairs(const SweptMesh& vm, const Eigen::MatrixXd& xv, const SweptMesh& fm, const Eigen::MatrixXd& xf,
+              const std::vector<std::array<int, 2>>& candidates, double distance, std::vector<ProximityPair>& out) {
+  for (const auto& [v, f] : candidates) {
+    const int a = fm.faces()(f, 0), b = fm.faces()(f, 1), c = fm.faces()(f, 2);
+    ProximityPair p = vertex_face_proximity(at(xv, v), at(xf, a), at(xf, b), at(xf, c));
+    if (p.distance >= distance) continue;
+    p.first = v, p.second = f, p.vertices = {v, a, b, c};
+    out.push_back(p);
+  }
+}
+
+void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& mb, const Eigen::MatrixXd& xb,
+              const std::vector<std::array<int, 2>>& candidates, double distance, std::vector<ProximityPair>& out) {
+  for (const auto& [e, g] : candidates) {
+    const auto& ea = ma.edges()[e];
+    const auto& eb = mb.edges()[g];
+    ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
+    if (p.distance >= distance) continue;
+    p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
+    out.push_back(p);
+  }
+}
+
+}  // namespace
+
+std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance) {
+  check_distance(distance);
+  mesh.update(x, x, 0.5 * distance);  // boxes of primitives closer than `distance` overlap
+  const CandidatePairs c = self_candidate_pairs(mesh);
+  std::vector<ProximityPair> out;
+  vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, out);
+  ee_pairs(mesh, x, mesh, x, c.edge_edge, distance, out);
+  return out;
+}
+
+ProximityBetween proximity(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b, const Eigen::MatrixXd& xb,
+                           double distance) {
+  check_distance(distance);
+  a.update(xa, xa, 0.5 * distance);
+  b.update(xb, xb, 0.5 * distance);
+  const CandidatePairs c = candidate_pairs(a, b);
+  ProximityBetween out;
+  vf_pairs(a, xa, b, xb, c.vertex_face, distance, out.a_vertex_b_face);
+  std::vector<std::array<int, 2>> flipped;
+  for (const auto& [f, v] : c.face_vertex) flipped.push_back({v, f});
+  std::sort(flipped.begin(), flipped.end());
+  vf_pairs(b, xb, a, xa, flipped, distance, out.b_vertex_a_face);
+  ee_pairs(a, xa, b, xb, c.edge_edge, distance, out.edge_edge);
+  return out;
+}
+
+}  // namespace loom::physics::collision

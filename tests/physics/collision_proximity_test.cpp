@@ -1,0 +1,212 @@
+// Proximity: closest points are optimal (against dense sampling and the optimality conditions),
+// and the pairs found through the broad phase equal a brute-force search over all pairs.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "loom/core/errors.hpp"
+#include "loom/physics/collision/proximity.hpp"
+#include "test_support.hpp"
+
+namespace col = loom::physics::collision;
+using Eigen::Vector3d;
+
+namespace {
+
+Eigen::MatrixXi grid_faces(int nx, int ny) {
+  Eigen::MatrixXi faces(2 * nx * ny, 3);
+  int f = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, e = c + 1;
+      faces.row(f++) << a, b, e;
+      faces.row(f++) << a, e, c;
+    }
+  return faces;
+}
+
+// A grid sheet folded over itself along x = 0.5 with layers `gap` apart, plus noise.
+Eigen::MatrixXd folded_sheet(int nx, int ny, double gap, double noise, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> d(-1, 1);
+  Eigen::MatrixXd x((nx + 1) * (ny + 1), 3);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double u = double(i) / nx;
+      const double fold = u <= 0.5 ? u : 1 - u;
+      x.row(j * (nx + 1) + i) << fold + noise * d(rng), double(j) / ny + noise * d(rng),
+          (u <= 0.5 ? 0 : gap) + noise * d(rng);
+    }
+  return x;
+}
+
+std::vector<std::array<int, 2>> keys(const std::vector<col::ProximityPair>& pairs, col::ProximityPair::Kind kind) {
+  std::vector<std::array<int, 2>> k;
+  for (const auto& p : pairs)
+    if (p.kind == kind) k.push_back({p.first, p.second});
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+}  // namespace
+
+TEST(CollisionProximity, ClosestPointOnTriangleIsOptimal) {
+  const auto seed = loom::test::test_seed(11);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  auto rv = [&] { return Vector3d(d(rng), d(rng), d(rng)); };
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector3d a = rv(), b = rv(), c = rv(), p = 2 * rv();
+    const Vector3d w = col::closest_point_triangle(p, a, b, c);
+    EXPECT_GE(w.minCoeff(), 0);
+    EXPECT_NEAR(w.sum(), 1, 1e-12);
+    const double best = (p - (w[0] * a + w[1] * b + w[2] * c)).norm();
+    for (int i = 0; i <= 40; ++i)
+      for (int j = 0; i + j <= 40; ++j) {
+        const double u = i / 40.0, v = j / 40.0;
+        ASSERT_LE(best, (p - ((1 - u - v) * a + u * b + v * c)).norm() + 1e-12) << "trial " << trial << " seed " << seed;
+      }
+  }
+}
+
+TEST(CollisionProximity, ClosestPointsOfSegmentsAreOptimal) {
+  const auto seed = loom::test::test_seed(12);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  auto rv = [&] { return Vector3d(d(rng), d(rng), d(rng)); };
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector3d p0 = rv(), q0 = rv(), q1 = rv();
+    // Every 4th case is parallel, every 7th has a point segment.
+    const Vector3d p1 = trial % 4 == 0 ? Vector3d(p0 + 0.7 * (q1 - q0)) : trial % 7 == 0 ? p0 : rv();
+    const auto st = col::closest_points_segments(p0, p1, q0, q1);
+    ASSERT_TRUE(st[0] >= 0 && st[0] <= 1 && st[1] >= 0 && st[1] <= 1);
+    const double best = ((p0 + st[0] * (p1 - p0)) - (q0 + st[1] * (q1 - q0))).norm();
+    for (int i = 0; i <= 50; ++i)
+      for (int j = 0; j <= 50; ++j) {
+        const double s = i / 50.0, t = j / 50.0;
+        ASSERT_LE(best, ((p0 + s * (p1 - p0)) - (q0 + t * (q1 - q0))).norm() + 1e-12)
+            << "trial " << trial << " seed " << seed;
+      }
+  }
+}
+
+TEST(CollisionProximity, WeightsNormalAndDistanceAgree) {
+  const auto vf = col::vertex_face_proximity({0.2, 0.3, 0.004}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_NEAR(vf.distance, 0.004, 1e-15);
+  EXPECT_NEAR(vf.normal.z(), 1, 1e-12);
+  EXPECT_NEAR(vf.weights[2], -0.2, 1e-12);
+  EXPECT_NEAR(vf.weights[3], -0.3, 1e-12);
+  // Below the face: the normal is the face normal turned towards the vertex.
+  const auto below = col::vertex_face_proximity({0.2, 0.3, -0.001}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_NEAR(below.normal.z(), -1, 1e-12);
+  // On the face (distance at rounding level): still the face normal, not rounding noise.
+  const auto on = col::vertex_face_proximity({0.2, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_LT(on.distance, 1e-15);
+  EXPECT_NEAR(std::abs(on.normal.z()), 1, 1e-12);
+  // Closest to a corner: the separation direction.
+  const auto corner = col::vertex_face_proximity({-0.003, -0.004, 0}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_NEAR(corner.normal.x(), -0.6, 1e-12);
+  EXPECT_NEAR(corner.normal.y(), -0.8, 1e-12);
+  const auto ee = col::edge_edge_proximity({0, 0, 0}, {1, 0, 0}, {0.25, -1, 0.003}, {0.25, 1, 0.003});
+  EXPECT_NEAR(ee.distance, 0.003, 1e-15);
+  EXPECT_NEAR(ee.normal.z(), -1, 1e-12);
+  EXPECT_NEAR(ee.weights[1], 0.25, 1e-12);
+  EXPECT_NEAR(ee.weights[3], -0.5, 1e-12);
+}
+
+TEST(CollisionProximity, SelfPairsEqualBruteForce) {
+  const auto seed = loom::test::test_seed(13);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  loom::physics::CollisionParams params;
+  const double distance = col::proximity_distance(params);
+  for (int trial = 0; trial < 3; ++trial) {
+    const int nx = 12, ny = 6 + trial;
+    const Eigen::MatrixXd x = folded_sheet(nx, ny, 0.8 * distance, 0.002, rng);
+    col::SweptMesh mesh(grid_faces(nx, ny), int(x.rows()));
+    const auto found = col::self_proximity(mesh, x, distance);
+    std::vector<std::array<int, 2>> vf, ee;
+    const auto& F = mesh.faces();
+    for (int v = 0; v < x.rows(); ++v)
+      for (int f = 0; f < F.rows(); ++f) {
+        if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
+        const auto p = col::vertex_face_proximity(x.row(v).transpose(), x.row(F(f, 0)).transpose(),
+                                                  x.row(F(f, 1)).transpose(), x.row(F(f, 2)).transpose());
+        if (p.distance < distance) vf.push_back({v, f});
+      }
+    const auto& E = mesh.edges();
+    for (std::size_t e = 0; e < E.size(); ++e)
+      for (std::size_t g = e + 1; g < E.size(); ++g) {
+        if (E[e][0] == E[g][0] || E[e][0] == E[g][1] || E[e][1] == E[g][0] || E[e][1] == E[g][1]) continue;
+        const auto p = col::edge_edge_proximity(x.row(E[e][0]).transpose(), x.row(E[e][1]).transpose(),
+                                                x.row(E[g][0]).transpose(), x.row(E[g][1]).transpose());
+        if (p.distance < distance) ee.push_back({int(e), int(g)});
+      }
+    EXPECT_EQ(keys(found, col::ProximityPair::Kind::VertexFace), vf) << "trial " << trial << " seed " << seed;
+    EXPECT_EQ(keys(found, col::ProximityPair::Kind::EdgeEdge), ee) << "trial " << trial << " seed " << seed;
+    EXPECT_GT(vf.size(), 20u) << "the fold should bring layers within the distance";
+    EXPECT_GT(ee.size(), 20u);
+    for (const auto& p : found) {
+      Vector3d sep = Vector3d::Zero();
+      for (int k = 0; k < 4; ++k) sep += p.weights[k] * x.row(p.vertices[k]).transpose();
+      EXPECT_NEAR(sep.norm(), p.distance, 1e-14);
+      EXPECT_NEAR(p.normal.norm(), 1, 1e-12);
+      EXPECT_LT(p.distance, distance);
+    }
+  }
+}
+
+TEST(CollisionProximity, ClothObstaclePairsEqualBruteForce) {
+  const auto seed = loom::test::test_seed(14);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  const double distance = 0.01;
+  const int nx = 10, ny = 10;
+  Eigen::MatrixXd cloth((nx + 1) * (ny + 1), 3), body(16, 3);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) cloth.row(j * (nx + 1) + i) << i / 10.0, j / 10.0, 0.006 * d(rng);
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) body.row(j * 4 + i) << i / 3.0 + 0.01 * d(rng), j / 3.0 + 0.01 * d(rng), -0.004;
+  col::SweptMesh a(grid_faces(nx, ny), int(cloth.rows())), b(grid_faces(3, 3), 16);
+  const auto found = col::proximity(a, cloth, b, body, distance);
+  std::vector<std::array<int, 2>> avbf, bvaf, ee;
+  for (int v = 0; v < cloth.rows(); ++v)
+    for (int f = 0; f < b.faces().rows(); ++f) {
+      const auto& F = b.faces();
+      if (col::vertex_face_proximity(cloth.row(v).transpose(), body.row(F(f, 0)).transpose(), body.row(F(f, 1)).transpose(),
+                                     body.row(F(f, 2)).transpose()).distance < distance)
+        avbf.push_back({v, f});
+    }
+  for (int v = 0; v < body.rows(); ++v)
+    for (int f = 0; f < a.faces().rows(); ++f) {
+      const auto& F = a.faces();
+      if (col::vertex_face_proximity(body.row(v).transpose(), cloth.row(F(f, 0)).transpose(),
+                                     cloth.row(F(f, 1)).transpose(), cloth.row(F(f, 2)).transpose()).distance < distance)
+        bvaf.push_back({v, f});
+    }
+  for (std::size_t e = 0; e < a.edges().size(); ++e)
+    for (std::size_t g = 0; g < b.edges().size(); ++g) {
+      const auto& p = a.edges()[e];
+      const auto& q = b.edges()[g];
+      if (col::edge_edge_proximity(cloth.row(p[0]).transpose(), cloth.row(p[1]).transpose(), body.row(q[0]).transpose(),
+                                   body.row(q[1]).transpose()).distance < distance)
+        ee.push_back({int(e), int(g)});
+    }
+  EXPECT_EQ(keys(found.a_vertex_b_face, col::ProximityPair::Kind::VertexFace), avbf);
+  EXPECT_EQ(keys(found.b_vertex_a_face, col::ProximityPair::Kind::VertexFace), bvaf);
+  EXPECT_EQ(keys(found.edge_edge, col::ProximityPair::Kind::EdgeEdge), ee);
+  EXPECT_GT(avbf.size(), 10u);
+  EXPECT_GT(bvaf.size(), 3u);
+  EXPECT_GT(ee.size(), 10u);
+}
+
+TEST(CollisionProximity, BadDistanceThrows) {
+  Eigen::MatrixXi faces(1, 3);
+  faces << 0, 1, 2;
+  col::SweptMesh m(faces, 3);
+  EXPECT_THROW(col::self_proximity(m, Eigen::MatrixXd::Zero(3, 3), 0.0), loom::Error);
+  EXPECT_THROW(col::self_proximity(m, Eigen::MatrixXd::Zero(3, 3), std::nan("")), loom::Error);
+}

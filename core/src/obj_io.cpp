@@ -166,6 +166,7 @@ TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadO
   if (faces_with_vt && faces_without_vt)
     throw ParseError(file, 0, "some faces have texture coordinates and some do not");
 
+  if (!opt.material) return s;
   if (faces_with_vt && !opt.ignore_vt) {
     s.u.resize(s.x.size(), Eigen::Vector2d::Zero());
     for (std::size_t i = 0; i < s.x.size(); ++i)

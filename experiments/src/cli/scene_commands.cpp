@@ -1,9 +1,13 @@
 // loom validate SCENE.json, loom params, loom sheet: scene files and generated meshes.
+#include <cstdio>
+#include <iomanip>
 #include <ostream>
+#include <sstream>
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
 #include "loom/core/obj_io.hpp"
+#include "loom/core/primitives.hpp"
 #include "loom/core/sheet.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/scene.hpp"
@@ -47,6 +51,36 @@ int cmd_sheet(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   core::ClothMesh mesh = core::build_cloth_mesh(core::make_sheet(spec));
   core::write_obj(mesh, args.get("o"));
   out << "wrote " << args.get("o") << " (" << mesh.num_vertices() << " vertices, " << mesh.num_faces() << " faces)\n";
+  return 0;
+}
+
+}  // namespace loom::experiments
+
+namespace loom::experiments {
+
+int cmd_primitive(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
+  Args args(argv, {{"o", true}, {"radius", true}, {"rings", true}, {"segments", true}, {"size", true}});
+  const char* usage = "usage: loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N | --size X,Y,Z]";
+  if (args.positional().size() != 1 || !args.has("o")) throw Error(usage);
+  core::TriangleSoup s;
+  if (args.positional()[0] == "sphere") {
+    s = core::make_sphere(args.get_double("radius", 0.5), static_cast<int>(args.get_int("rings", 24)),
+                          static_cast<int>(args.get_int("segments", 48)));
+  } else if (args.positional()[0] == "box") {
+    Eigen::Vector3d e(1, 1, 1);
+    std::string spec = args.get("size", "1,1,1");
+    if (std::sscanf(spec.c_str(), "%lf,%lf,%lf", &e.x(), &e.y(), &e.z()) != 3)
+      throw Error("--size: expected X,Y,Z, got '" + spec + "'");
+    s = core::make_box(e);
+  } else {
+    throw Error(usage);
+  }
+  std::ostringstream os;
+  os << std::setprecision(17);
+  for (const auto& p : s.x) os << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  for (const auto& t : s.tris) os << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+  core::write_file_atomic(args.get("o"), os.str());
+  out << "wrote " << args.get("o") << " (" << s.x.size() << " vertices, " << s.tris.size() << " faces)\n";
   return 0;
 }
 

@@ -22,6 +22,9 @@ struct ObjReadOptions {
   // A mesh without vt is flat when every vertex lies within this distance of the best plane,
   // relative to the bounding-box diagonal.
   double flat_tolerance = 1e-9;
+  // Rigid obstacles have no material space: false skips material coordinates altogether (the
+  // soup's `u` stays empty and vt is ignored).
+  bool material = true;
 };
 
 // Parses an OBJ stream into a soup. Throws loom::ParseError (file:line) for malformed lines,

@@ -43,7 +43,7 @@ int cmd_params(const std::vector<std::string>& args, std::ostream& out, std::ost
 int cmd_validate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_sheet(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
-int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_primitive(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_study(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_compare(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_remesh(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);

@@ -1,0 +1,70 @@
+#include "loom/experiments/sim/obstacles.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "loom/core/errors.hpp"
+#include "loom/core/obj_io.hpp"
+#include "loom/experiments/sim/motion.hpp"
+
+namespace loom::experiments {
+
+namespace fs = std::filesystem;
+
+Obstacles::Obstacles(const Scene& scene) {
+  for (std::size_t k = 0; k < scene.obstacles.size(); ++k) {
+    const ObstacleSpec& o = scene.obstacles[k];
+    core::ObjReadOptions opt;
+    opt.material = false;
+    core::TriangleSoup soup = core::read_obj_soup(o.mesh, opt);
+    core::MatX3 x(static_cast<int>(soup.x.size()), 3);
+    for (int i = 0; i < x.rows(); ++i) x.row(i) = apply_transform(o.transform, soup.x[i]).transpose();
+    core::MatX3i t(static_cast<int>(soup.tris.size()), 3);
+    for (int i = 0; i < t.rows(); ++i) {
+      const auto& tr = soup.tris[i];
+      if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2])
+        throw ConfigError("obstacles[" + std::to_string(k) + "].mesh",
+                          o.mesh + ": face " + std::to_string(i) + " repeats a vertex");
+      t.row(i) << tr[0], tr[1], tr[2];
+    }
+    placed_.push_back(std::move(x));
+    tris_.push_back(std::move(t));
+    motions_.push_back(o.motion);
+  }
+}
+
+core::MatX3 Obstacles::positions(int k, double t) const {
+  const core::MatX3& x = placed_[k];
+  if (motions_[k].keyframes.empty()) return x;
+  Pose p = motion_pose(motions_[k], t);
+  core::MatX3 out(x.rows(), 3);
+  for (int i = 0; i < x.rows(); ++i) out.row(i) = p.apply(x.row(i).transpose()).transpose();
+  return out;
+}
+
+core::MatX3 Obstacles::velocities(int k, double t0, double t1) const {
+  if (motions_[k].keyframes.empty() || !(t1 > t0)) return core::MatX3::Zero(placed_[k].rows(), 3);
+  return (positions(k, t1) - positions(k, t0)) / (t1 - t0);
+}
+
+std::string Obstacles::frame_name(int k, int frame) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "obstacle_%d_%05d.obj", k, frame);
+  return buf;
+}
+
+void Obstacles::write_frame(const std::string& run_dir, int frame, double t) const {
+  for (int k = 0; k < size(); ++k) {
+    core::MatX3 x = positions(k, t);
+    std::ostringstream os;
+    os << std::setprecision(17);
+    for (int i = 0; i < x.rows(); ++i) os << "v " << x(i, 0) << ' ' << x(i, 1) << ' ' << x(i, 2) << '\n';
+    for (int i = 0; i < tris_[k].rows(); ++i)
+      os << "f " << tris_[k](i, 0) + 1 << ' ' << tris_[k](i, 1) + 1 << ' ' << tris_[k](i, 2) + 1 << '\n';
+    core::write_file_atomic((fs::path(run_dir) / "frames" / frame_name(k, frame)).string(), os.str());
+  }
+}
+
+}  // namespace loom::experiments

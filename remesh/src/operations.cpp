@@ -59,6 +59,25 @@ double lumped_mass(const core::ClothMesh& cm, VertexId v) {
   return mass;
 }
 
+// Surface_mesh's convention: a boundary vertex's halfedge is its incoming border halfedge
+// (is_border(v, false) and the invariant checker rely on it). Euler::split_edge and
+// Euler::collapse_edge do not always keep it, so every operation restores it around v.
+void keep_border_halfedge(Mesh& m, VertexId v) {
+  if (m.is_removed(v) || m.is_isolated(v)) return;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+    if (m.is_border(h)) {
+      m.set_halfedge(v, h);
+      return;
+    }
+}
+
+void keep_border_halfedges_around(Mesh& m, VertexId v) {
+  keep_border_halfedge(m, v);
+  std::vector<VertexId> ring;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) ring.push_back(m.source(h));
+  for (VertexId w : ring) keep_border_halfedge(m, w);
+}
+
 }  // namespace
 
 double aspect_ratio(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
@@ -90,12 +109,25 @@ SplitResult MeshOperations::split(EdgeId e) {
   const core::SizingTensor sh = fh == Mesh::null_face() ? core::SizingTensor::Zero() : mesh_.face_sizing(fh);
   const core::SizingTensor so = fo == Mesh::null_face() ? core::SizingTensor::Zero() : mesh_.face_sizing(fo);
 
+  // The rounded midpoint can fall off the segment: with a nearly flat neighbour that could
+  // invert a new triangle, so every new triangle is checked exactly before anything changes.
+  const Point2 ua = mesh_.u(a), ub = mesh_.u(b);
+  const Point2 uw((ua.x() + ub.x()) / 2, (ua.y() + ub.y()) / 2);
+  if (fh != Mesh::null_face()) {
+    const Point2& uk = mesh_.u(m.target(m.next(h)));
+    if (CGAL::orientation(ua, uw, uk) != CGAL::POSITIVE || CGAL::orientation(uw, ub, uk) != CGAL::POSITIVE)
+      return {OpStatus::Inverted, {}};
+  }
+  if (fo != Mesh::null_face()) {
+    const Point2& ul = mesh_.u(m.target(m.next(m.opposite(h))));
+    if (CGAL::orientation(ub, uw, ul) != CGAL::POSITIVE || CGAL::orientation(uw, ua, ul) != CGAL::POSITIVE)
+      return {OpStatus::Inverted, {}};
+  }
   // CGAL 5.5 leaves the new vertex's point uninitialised and both faces as quads: set the
   // point and every attribute at once, then split each quad.
   HalfedgeId hnew = CGAL::Euler::split_edge(h, m);  // hnew: a -> w, h: w -> b
   VertexId w = m.target(hnew);
-  const Point2 ua = mesh_.u(a), ub = mesh_.u(b);
-  mesh_.u(w) = Point2((ua.x() + ub.x()) / 2, (ua.y() + ub.y()) / 2);
+  mesh_.u(w) = uw;
   mesh_.x(w) = CGAL::midpoint(mesh_.x(a), mesh_.x(b));
   mesh_.x0(w) = CGAL::midpoint(mesh_.x0(a), mesh_.x0(b));
   mesh_.velocity(w) = (mesh_.velocity(a) + mesh_.velocity(b)) / 2;
@@ -112,6 +144,7 @@ SplitResult MeshOperations::split(EdgeId e) {
     mesh_.face_sizing(m.face(diag)) = parent[s];
     mesh_.face_sizing(m.face(m.opposite(diag))) = parent[s];
   }
+  keep_border_halfedges_around(m, w);
   return {OpStatus::Done, w};
 }
 
@@ -152,7 +185,10 @@ OpStatus MeshOperations::flip(EdgeId e) {
   HalfedgeId h = m.halfedge(e);
   FaceId f0 = m.face(h), f1 = m.face(m.opposite(h));
   core::SizingTensor mean = 0.5 * (mesh_.face_sizing(f0) + mesh_.face_sizing(f1));
+  const VertexId i = m.source(h), j = m.target(h);
   CGAL::Euler::flip_edge(h, m);
+  keep_border_halfedge(m, i);
+  keep_border_halfedge(m, j);
   mesh_.face_sizing(f0) = mean;
   mesh_.face_sizing(f1) = mean;
   return OpStatus::Done;
@@ -219,6 +255,7 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
   }
 
   VertexId r = CGAL::Euler::collapse_edge(m.edge(h), m);
+  keep_border_halfedges_around(m, r);
   mesh_.u(r) = u1;
   mesh_.x(r) = x1;
   mesh_.x0(r) = x01;

@@ -306,3 +306,35 @@ TEST(Operations, StatusNames) {
   EXPECT_STREQ(to_string(OpStatus::LinkCondition), "link_condition");
   EXPECT_STREQ(to_string(OpStatus::EdgeTooLong), "edge_too_long");
 }
+
+TEST(Split, RefusedWhenTheRoundedMidpointWouldInvertATriangle) {
+  // Search (seeded) for a nearly flat triangle (a, b, k) whose rounded edge midpoint lies on
+  // the wrong side of k: the split must refuse instead of inverting a triangle.
+  std::uint64_t seed = test::test_seed(13);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(0.1, 3.0), t(0.2, 0.8);
+  bool found = false;
+  for (int attempt = 0; attempt < 100000 && !found; ++attempt) {
+    core::Point2 a(d(rng), d(rng)), b(d(rng), d(rng));
+    double s = t(rng);
+    core::Point2 k(a.x() + s * (b.x() - a.x()), a.y() + s * (b.y() - a.y()));
+    for (int step = 0; step < 8 && CGAL::orientation(a, b, k) != CGAL::POSITIVE; ++step)
+      k = core::Point2(k.x(), std::nextafter(k.y(), b.x() > a.x() ? 10.0 : -10.0));
+    if (CGAL::orientation(a, b, k) != CGAL::POSITIVE) continue;
+    core::Point2 w((a.x() + b.x()) / 2, (a.y() + b.y()) / 2);
+    if (CGAL::orientation(a, w, k) == CGAL::POSITIVE && CGAL::orientation(w, b, k) == CGAL::POSITIVE) continue;
+    found = true;
+    core::TriangleSoup soup;
+    soup.u = {{a.x(), a.y()}, {b.x(), b.y()}, {k.x(), k.y()}};
+    for (auto& u : soup.u) soup.x.emplace_back(u.x(), u.y(), 0);
+    soup.tris = {{0, 1, 2}};
+    ClothMesh m = core::build_cloth_mesh(soup);
+    MeshOperations ops(m, RemeshParams{});
+    HalfedgeId h = m.mesh().halfedge(VertexId(0), VertexId(1));
+    EXPECT_EQ(ops.split(m.mesh().edge(h)).status, OpStatus::Inverted);
+    EXPECT_EQ(m.num_vertices(), 3u);
+    EXPECT_TRUE(core::check_invariants(m).ok());
+  }
+  EXPECT_TRUE(found) << "no near-flat configuration found";
+}

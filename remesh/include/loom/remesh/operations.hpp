@@ -62,7 +62,8 @@ class MeshOperations {
   double edge_size(core::VertexId a, core::VertexId b) const;
   double edge_size(core::HalfedgeId h) const;
 
-  // Splits the edge at its midpoint; both adjacent faces are split in two.
+  // Splits the edge at its midpoint; both adjacent faces are split in two. Refused (Inverted)
+  // when the rounded midpoint would make a new triangle non-positive (exact predicate).
   SplitResult split(core::EdgeId e);
   // Anisotropic Delaunay test with hysteresis ε (METHOD.md §3): true when the edge should flip.
   // False for boundary edges.

@@ -1,0 +1,173 @@
+// The remesher (METHOD.md §3) against the done-when targets, its reproducibility, and
+// the quality metrics (METHOD.md §8).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "loom/core/cloth_mesh.hpp"
+#include "loom/core/invariants.hpp"
+#include "loom/core/obj_io.hpp"
+#include "loom/core/sheet.hpp"
+#include "loom/remesh/quality.hpp"
+#include "loom/remesh/remesher.hpp"
+
+using namespace loom;
+using namespace loom::remesh;
+using core::ClothMesh;
+
+namespace {
+
+ClothMesh unit_square(int n = 2) {
+  core::SheetSpec s;
+  s.nx = s.ny = n;
+  return core::build_cloth_mesh(core::make_sheet(s));
+}
+
+std::set<std::array<double, 4>> edge_set(const ClothMesh& m) {
+  std::set<std::array<double, 4>> out;
+  for (core::EdgeId e : m.mesh().edges()) {
+    auto a = m.u(m.mesh().vertex(e, 0)), b = m.u(m.mesh().vertex(e, 1));
+    std::array<double, 4> k{a.x(), a.y(), b.x(), b.y()};
+    if (std::make_pair(b.x(), b.y()) < std::make_pair(a.x(), a.y())) k = {b.x(), b.y(), a.x(), a.y()};
+    out.insert(k);
+  }
+  return out;
+}
+
+std::string obj_text(const ClothMesh& m) {
+  std::ostringstream os;
+  os.precision(17);
+  core::write_obj(m, os);
+  return os.str();
+}
+
+struct Target {
+  const char* name;
+  const char* spec;
+};
+
+}  // namespace
+
+class StaticRemesh : public ::testing::TestWithParam<Target> {};
+
+// Done when: every edge size <= 1, >= 80% in [0.5, 1], metric p5 min angle >= 30°, none < 15°,
+// remeshing again changes <= 2% of the edges; and the invariants hold.
+TEST_P(StaticRemesh, MeetsTheQualityTargets) {
+  const Target t = GetParam();
+  ClothMesh m = unit_square();
+  auto ref = core::make_reference(m);
+  MetricField metric = parse_size_spec(t.spec);
+  RemeshStats st = remesh_static(m, RemeshParams{}, metric);
+  EXPECT_TRUE(st.split_converged);
+  EXPECT_TRUE(st.collapse_converged);
+  EXPECT_GT(st.splits, 100);
+  auto rep = core::check_invariants(m, &ref);
+  ASSERT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+  QualityReport q = measure_quality(m);
+  std::cout << t.name << ": " << quality_to_json(q).dump() << "\n";
+  EXPECT_LE(q.edge_size.max, 1.0);
+  EXPECT_EQ(q.edge_size.share_le_1, 1.0);
+  EXPECT_GE(q.edge_size.share_in_half_one, 0.8);
+  EXPECT_GE(q.metric.min_angle_deg.p5, 30.0);
+  EXPECT_GE(q.metric.min_angle_deg.min, 15.0);
+
+  ClothMesh again = m;
+  RemeshStats st2 = remesh_static(again, RemeshParams{}, metric);
+  auto a = edge_set(m), b = edge_set(again);
+  std::vector<std::array<double, 4>> diff;
+  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
+  std::cout << "  re-remesh: " << st2.operations() << " operations, " << diff.size() << " of " << a.size()
+            << " edges changed\n";
+  EXPECT_LE(static_cast<double>(diff.size()), 0.02 * static_cast<double>(a.size()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Targets, StaticRemesh,
+                         ::testing::Values(Target{"uniform", "0.05"}, Target{"aniso_5to1_30deg", "0.1,0.02,30"},
+                                           Target{"graded", "graded:0.02,0.1"}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Remesher, BitForBitReproducible) {
+  ClothMesh a = unit_square(3), b = unit_square(3);
+  MetricField metric = parse_size_spec("0.08,0.03,20");
+  RemeshStats sa = remesh_static(a, RemeshParams{}, metric), sb = remesh_static(b, RemeshParams{}, metric);
+  EXPECT_EQ(sa.splits, sb.splits);
+  EXPECT_EQ(sa.flips, sb.flips);
+  EXPECT_EQ(sa.collapses, sb.collapses);
+  EXPECT_GT(sa.flips, 0);
+  EXPECT_EQ(obj_text(a), obj_text(b));
+}
+
+TEST(Remesher, CoarsensAFineMeshByCollapses) {
+  ClothMesh m = unit_square(20);
+  auto ref = core::make_reference(m);
+  RemeshStats st = remesh_static(m, RemeshParams{}, uniform_metric(0.2));
+  EXPECT_GT(st.collapses, 100);
+  EXPECT_LT(m.num_faces(), 800u / 4);
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+  EXPECT_LE(measure_quality(m).edge_size.max, 1.0);
+}
+
+TEST(Remesher, DynamicSizingRefinesWhereTheSheetBends) {
+  // A sheet bent into a half-cylinder along u_x: the curvature criterion refines across.
+  core::SheetSpec s;
+  s.nx = s.ny = 4;
+  core::TriangleSoup soup = core::make_sheet(s);
+  const double r = 1 / M_PI;
+  for (std::size_t i = 0; i < soup.u.size(); ++i) {
+    double phi = soup.u[i].x() / r;
+    soup.x[i] = {r * std::sin(phi), soup.u[i].y(), r * std::cos(phi)};
+  }
+  ClothMesh m = core::build_cloth_mesh(soup);
+  auto ref = core::make_reference(m);
+  RemeshParams p;
+  p.sizing.criteria.curvature_normals = false;  // one estimate keeps the test small
+  RemeshStats st = remesh::remesh(m, p);
+  EXPECT_TRUE(st.split_converged);
+  EXPECT_GT(st.splits, 10);
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+  // Edges along u_x (across the bend) became shorter than along u_y.
+  double lx = 0, ly = 0;
+  for (core::EdgeId e : m.mesh().edges()) {
+    auto a = m.u(m.mesh().vertex(e, 0)), b = m.u(m.mesh().vertex(e, 1));
+    if (a.y() == b.y()) lx = std::max(lx, std::abs(a.x() - b.x()));
+    if (a.x() == b.x()) ly = std::max(ly, std::abs(a.y() - b.y()));
+  }
+  EXPECT_LT(lx, ly);
+}
+
+TEST(Quality, RightTrianglesAndJsonNames) {
+  ClothMesh m = unit_square(2);
+  apply_metric(m, uniform_metric(1.0));
+  QualityReport q = measure_quality(m);
+  EXPECT_EQ(q.triangles, 8u);
+  EXPECT_EQ(q.edges, 16u);
+  EXPECT_NEAR(q.material.min_angle_deg.min, 45, 1e-9);
+  EXPECT_NEAR(q.material.aspect.p50, 12 * std::sqrt(3.0) * 0.125 / std::pow(1 + std::sqrt(0.5), 2), 1e-9);
+  EXPECT_NEAR(q.edge_size.max, std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(q.edge_size.share_in_half_one, 1.0, 1e-12);
+  core::json j = quality_to_json(q);
+  for (const char* space : {"material", "world", "metric"})
+    for (const char* what : {"min_angle_deg", "aspect"})
+      for (const char* k : {"min", "p1", "p5", "p50"}) EXPECT_TRUE(j[space][what].contains(k)) << space << what << k;
+  for (const char* k : {"share_le_1", "share_in_half_one", "share_in_sqrt2", "max"})
+    EXPECT_TRUE(j["metric"]["edge_size"].contains(k)) << k;
+  // Stretch the world by 2 along x: world angles change, material ones do not.
+  for (auto v : m.mesh().vertices()) m.x(v) = core::Point3(2 * m.x(v).x(), m.x(v).y(), 0);
+  QualityReport w = measure_quality(m);
+  EXPECT_NEAR(w.material.min_angle_deg.min, 45, 1e-9);
+  EXPECT_LT(w.world.min_angle_deg.min, 40);
+}
+
+TEST(Quality, PercentilesNearestRank) {
+  std::vector<double> v;
+  for (int i = 100; i >= 0; --i) v.push_back(i);
+  Percentiles p = percentiles(v);
+  EXPECT_EQ(p.min, 0);
+  EXPECT_EQ(p.p1, 1);
+  EXPECT_EQ(p.p5, 5);
+  EXPECT_EQ(p.p50, 50);
+}

@@ -218,3 +218,20 @@ TEST(RenderRunDir, SpreadFramesKeepsEndsAndOrder) {
   EXPECT_EQ(spread_frames({3, 4, 5}, 1), (std::vector<int>{5}));
   EXPECT_TRUE(spread_frames({}, 3).empty());
 }
+
+TEST(RenderRun, TelemetryPlotsAreWrittenAndBadTelemetryIsAnError) {
+  const std::string dir = make_run(3);
+  std::string tel;
+  for (int f = 0; f < 3; ++f)
+    tel += "{\"frame\": " + std::to_string(f) + ", \"time\": " + std::to_string(0.04 * f) + ", \"vertices\": 81, \"faces\": " +
+           std::to_string(128 + 10 * f) + ", \"wall_s\": 0.1, \"phases\": {\"physics\": 0.08}}\n";
+  loom::test::write_text(dir, "telemetry.jsonl", tel);
+  const auto r = run_loom("render " + dir + " --frames 0 --no-montage");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(read_png(dir + "/render/faces.png").width(), 800);
+  EXPECT_EQ(read_png(dir + "/render/time_per_frame.png").height(), 500);
+  loom::test::write_text(dir, "telemetry.jsonl", tel + "{oops\n");
+  const auto bad = run_loom("render " + dir + " --frames 0 --no-montage");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("telemetry.jsonl:4"), std::string::npos) << bad.out;
+}

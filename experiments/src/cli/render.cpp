@@ -1,5 +1,6 @@
 // loom render RUN_DIR [--frames K,...] [--size WxH] [--view x,y,z] [--wire] ...: headless pictures.
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <tuple>
 #include <ostream>
@@ -7,6 +8,8 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/experiments/cli.hpp"
+#include "loom/experiments/plot/telemetry_plots.hpp"
+#include "loom/experiments/render/png.hpp"
 #include "loom/experiments/render/render_run.hpp"
 
 namespace loom::experiments {
@@ -52,9 +55,9 @@ std::pair<int, int> parse_size(const std::string& s, const std::string& flag) {
 int cmd_render(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   const std::string usage =
       "usage: loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] "
-      "[--size-range MIN,MAX]";
+      "[--size-range MIN,MAX] [--no-montage] [--no-plots]";
   Args args(argv, {{"frames", true}, {"count", true}, {"size", true}, {"tile", true}, {"view", true},
-                   {"wire", false}, {"size-range", true}, {"no-montage", false}});
+                   {"wire", false}, {"size-range", true}, {"no-montage", false}, {"no-plots", false}});
   if (args.positional().size() != 1) throw Error(usage);
   render::RenderRunOptions opt;
   if (args.has("frames")) {
@@ -84,11 +87,24 @@ int cmd_render(const std::vector<std::string>& argv, std::ostream& out, std::ost
   opt.params.wireframe = args.has("wire");
   opt.montage = !args.has("no-montage");
 
-  const render::RenderRunResult r = render::render_run(args.positional()[0], opt);
+  const std::string run_dir = args.positional()[0];
+  // Telemetry is read before any image is written, so a malformed file fails early.
+  const std::string telemetry = (std::filesystem::path(run_dir) / "telemetry.jsonl").string();
+  std::vector<core::json> rows;
+  const bool plots = !args.has("no-plots") && std::filesystem::exists(telemetry);
+  if (plots) rows = plot::read_telemetry(telemetry);
+
+  const render::RenderRunResult r = render::render_run(run_dir, opt);
   out << "rendered " << r.images.size() << " frame" << (r.images.size() == 1 ? "" : "s") << " (size scale "
       << r.colours.size_min << ".." << r.colours.size_max << " m):\n";
   for (const auto& p : r.images) out << "  " << p << "\n";
   if (!r.montage.empty()) out << "montage: " << r.montage << "\n";
+  if (plots && !rows.empty()) {
+    const std::string dir = (std::filesystem::path(run_dir) / "render").string();
+    render::write_png(plot::faces_over_time_plot({{"", rows}}), dir + "/faces.png");
+    render::write_png(plot::time_per_frame_plot({{"", rows}}), dir + "/time_per_frame.png");
+    out << "plots: " << dir << "/faces.png, " << dir << "/time_per_frame.png\n";
+  }
   return 0;
 }
 

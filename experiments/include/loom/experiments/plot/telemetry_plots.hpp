@@ -1,0 +1,35 @@
+#pragma once
+// Plots of run telemetry (DIR/telemetry.jsonl, one JSON object per frame): faces over time and
+// time per frame (with the phases of a single run). Used by `loom render` and `loom study`.
+#include <string>
+#include <vector>
+
+#include "loom/core/params_io.hpp"
+#include "loom/experiments/plot/plot.hpp"
+
+namespace loom::experiments::plot {
+
+// One JSON object per non-blank line. Throws loom::ParseError (path:line) for a line that is
+// not a JSON object, loom::ParseError (path) when the file cannot be opened.
+std::vector<core::json> read_telemetry(const std::string& path);
+
+// (row[x_key], row[y_key]) for every row where both are numbers, in file order.
+Series telemetry_series(const std::vector<core::json>& rows, const std::string& x_key, const std::string& y_key,
+                        std::string name);
+// (row[x_key], row["phases"][phase]) likewise.
+Series phase_series(const std::vector<core::json>& rows, const std::string& x_key, const std::string& phase,
+                    std::string name);
+// Phase names present in any row's "phases", in first-seen order.
+std::vector<std::string> phase_names(const std::vector<core::json>& rows);
+
+struct NamedRun {
+  std::string name;
+  std::vector<core::json> rows;
+};
+
+// Faces against simulated time, one series per run.
+Image faces_over_time_plot(const std::vector<NamedRun>& runs, PlotStyle style = {});
+// Wall seconds per frame against frame, one series per run; a single run also shows its phases.
+Image time_per_frame_plot(const std::vector<NamedRun>& runs, PlotStyle style = {});
+
+}  // namespace loom::experiments::plot

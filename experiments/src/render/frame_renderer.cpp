@@ -11,11 +11,6 @@
 
 namespace loom::experiments::render {
 
-namespace {
-// Direction toward the light in camera axes (a headlight raised and to the right of the eye).
-constexpr double kLightBack = 1.0, kLightUp = 0.6, kLightRight = 0.4;
-}  // namespace
-
 Bounds frame_bounds(const FrameGeometry& g) {
   Bounds b;
   for (const auto& p : g.cloth.x) b.add(p);
@@ -61,7 +56,8 @@ Image render_frame(const FrameGeometry& g, const Bounds& framing, const RenderPa
   const int ss = p.supersample;
   Framebuffer fb(view_w * ss, p.height * ss, p.background);
   const Camera cam = frame_camera(framing, p.camera, view_w * ss, p.height * ss);
-  const Eigen::Vector3d light = (-kLightBack * cam.forward + kLightUp * cam.up + kLightRight * cam.right).normalized();
+  const Eigen::Vector3d& l = p.light_in_camera;
+  const Eigen::Vector3d light = (l.x() * cam.right + l.y() * cam.up - l.z() * cam.forward).normalized();
   auto shade = [&](const Colour& base, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
     const Eigen::Vector3d n = (b - a).cross(c - a);
     const double len = n.norm();

@@ -27,6 +27,9 @@ struct RenderParams {
   CameraParams camera;
   double ambient = 0.35;  // shade = ambient + diffuse |n . l|, two-sided
   double diffuse = 0.65;
+  // Direction toward the light in camera axes (right, up, toward the eye): a headlight raised
+  // a little above and to the right of the eye, so surfaces facing the viewer are bright.
+  Eigen::Vector3d light_in_camera = Eigen::Vector3d(0.2, 0.35, 1.0);
   Colour background{1.0, 1.0, 1.0};
   Colour obstacle{0.62, 0.62, 0.64};
   bool wireframe = false;

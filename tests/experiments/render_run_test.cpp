@@ -122,7 +122,7 @@ TEST(RenderRun, DefaultRenderSpreadsFramesAndWritesMontage) {
 
 TEST(RenderRun, ChosenFramesSizesAndFramingIndependentOfTheSelection) {
   const std::string dir = make_run(6);
-  auto r = run_loom("render " + dir + " --frames 1,4 --size 320x240 --tile 100x80");
+  auto r = run_loom("render " + dir + " --frames 1,4,1 --size 320x240 --tile 100x80");  // repeats render once
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_TRUE(fs::exists(dir + "/render/00001.png"));
   EXPECT_TRUE(fs::exists(dir + "/render/00004.png"));
@@ -208,8 +208,14 @@ TEST(RenderRun, ErrorsAreClearAndNeverCrash) {
   expect_error("render " + dir + " --frames 2", "out of range");
   loom::test::write_text(dir + "/frames", "00002.obj", "");
   expect_error("render " + dir + " --frames 2", "empty mesh");
+  // A cloth frame without vt that is not flat has no material coordinates to colour by.
+  loom::test::write_text(dir + "/frames", "00002.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n");
+  expect_error("render " + dir + " --frames 2", "no vt and is not flat");
+  // A malformed obstacle file is named too.
+  loom::test::write_text(dir + "/frames", "obstacle_0_00001.obj", "v 0 0 0\nf 1 2 3\n");
+  expect_error("render " + dir + " --frames 1", "obstacle_0_00001.obj:2");
   loom::test::write_text(dir, "config.json", "{not json");
-  expect_error("render " + dir + " --frames 1", "config.json");
+  expect_error("render " + dir + " --frames 3", "config.json");
 }
 
 TEST(RenderRunDir, SpreadFramesKeepsEndsAndOrder) {

@@ -32,7 +32,7 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
         throw Error("frame " + std::to_string(f) + " is not in " + run_dir + "/frames (frames " +
                     std::to_string(all.front()) + ".." + std::to_string(all.back()) + ", " +
                     std::to_string(all.size()) + " files)");
-      r.frames.push_back(f);
+      if (std::find(r.frames.begin(), r.frames.end(), f) == r.frames.end()) r.frames.push_back(f);  // once each
     }
   }
   // Load everything first so a malformed frame fails before any image is written.

@@ -215,6 +215,27 @@ TEST(CollisionCcd, FilterAgreesWithExactArithmetic) {
   std::cout << "hits " << hits << ", signs left to GMP by the filter " << filtered_exact_signs << "\n";
 }
 
+// Coordinates near the ends of the double range: the filter steps aside (its products would
+// underflow or overflow) and the exact path decides alone.
+TEST(CollisionCcd, ExtremeMagnitudesAreExact) {
+  for (int exponent : {-1000, -520, 500, 1000}) {
+    const double s = std::ldexp(1.0, exponent);
+    col::CcdParams params;
+    params.tolerance = 1e-6 * s;  // the tolerance is absolute: scale it with the geometry
+    const Vector3d f0(0, 0, 0), f1(s, 0, 0), f2(0, s, 0);
+    const auto hit = col::vertex_face_ccd(Vector3d(0.25 * s, 0.25 * s, s), f0, f1, f2,
+                                          Vector3d(0.25 * s, 0.25 * s, -s), f0, f1, f2, params);
+    ASSERT_TRUE(hit.hit) << "scale 2^" << exponent;
+    EXPECT_LE(hit.toi, 0.5);
+    EXPECT_GT(hit.toi, 0.5 - kToiSlack);
+    // Sliding a tiny (relative 2^-40) height above the face: a certified miss.
+    const double h = std::ldexp(s, -40);
+    EXPECT_FALSE(col::vertex_face_ccd(Vector3d(0.1 * s, 0.1 * s, h), f0, f1, f2, Vector3d(0.3 * s, 0.3 * s, h), f0,
+                                      f1, f2, params).hit)
+        << "scale 2^" << exponent;
+  }
+}
+
 TEST(CollisionCcd, FlatArrayForms) {
   Eigen::MatrixXd x0(4, 3), x1(4, 3);
   x0 << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.25, 0.25, 1;

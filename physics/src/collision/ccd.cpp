@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gmpxx.h>
 
 #include "loom/core/errors.hpp"
@@ -64,18 +65,54 @@ inline double two_sum(double a, double b, bool& exact) {
   return s;
 }
 
+// Doubles as integers times a common power of two: x = mantissa * 2^exponent.
+struct Dyadic {
+  std::int64_t mantissa;
+  int exponent;
+};
+inline Dyadic dyadic(double x) {
+  if (x == 0) return {0, 0};
+  int e;
+  const double f = std::frexp(x, &e);  // x = f 2^e, 0.5 <= |f| < 1
+  return {static_cast<std::int64_t>(std::ldexp(f, 53)), e - 53};
+}
+// Sets z = x * 2^-scale (exact; x must be a multiple of 2^scale).
+inline void scaled_integer(mpz_class& z, double x, int scale) {
+  const Dyadic d = dyadic(x);
+  z = static_cast<long>(d.mantissa);
+  if (d.mantissa != 0) mpz_mul_2exp(z.get_mpz_t(), z.get_mpz_t(), static_cast<mp_bitcnt_t>(d.exponent - scale));
+}
+
+// Parameters t, u, v are multiples of 2^-50 (at most 50 bisections).
+constexpr int kParameterBits = 50;
+
 // The separation polynomial of a pair: coefficients rounded to doubles (for the filter) and
-// exact (for the fallback, computed on first use).
+// exact (for the fallback, computed on first use) as integers K times 2^scale; every input
+// coordinate is a multiple of 2^scale.
 struct Polynomial {
-  double c[3][kCoefficients];      // rounded coefficients (to nearest or toward zero)
+  double rounded[3][kCoefficients];  // rounded coefficients (to nearest or toward zero)
   bool filter_ok = true;           // no coefficient near underflow or overflow
   bool have_exact = false;
-  mpq_class exact[3][kCoefficients];
+  int scale = 0;
+  mpz_class exact[3][kCoefficients];
+  mpz_class T, U, V, a, b, w, sum, n_int;  // scratch, reused to avoid allocations
   Term terms[kCoefficients];
   const Pair* pair = nullptr;
 
+  // Extra separating directions: the face normal (VF) or the edges' cross product (EE) at t = 0
+  // and t = 1, scaled so the largest component is 1 (any direction is valid; none if zero).
+  std::vector<Eigen::Vector3d> directions;
+
   explicit Polynomial(const Pair& q) : pair(&q) {
     coefficient_terms(q.kind, terms);
+    for (int s = 0; s < 2; ++s) {
+      Eigen::Vector3d x[4];
+      for (int k = 0; k < 4; ++k) x[k] = Eigen::Vector3d(q.x[k][s][0], q.x[k][s][1], q.x[k][s][2]);
+      const Eigen::Vector3d n =
+          q.kind == Kind::VertexFace ? (x[2] - x[1]).cross(x[3] - x[1]) : (x[1] - x[0]).cross(x[3] - x[2]);
+      const double m = n.cwiseAbs().maxCoeff();
+      if (m > 0 && std::isfinite(m)) directions.push_back(n / m);
+    }
     for (int c = 0; c < 3; ++c)
       for (int m = 0; m < kCoefficients; ++m) {
         const Term& t = terms[m];
@@ -88,37 +125,90 @@ struct Polynomial {
         }
         if (!exact_sum || !std::isfinite(v)) {
           compute_exact();
-          v = exact[c][m].get_d();  // truncation: relative error below 2u
+          long e;
+          const double f = mpz_get_d_2exp(&e, exact[c][m].get_mpz_t());  // truncated: error below 2u
+          v = std::ldexp(f, static_cast<int>(e) + scale);
         }
-        c_at(c, m) = v;
+        rounded[c][m] = v;
         const double a = std::fabs(v);
         if (a != 0 && (a < 0x1p-900 || a > 0x1p900)) filter_ok = false;
       }
   }
-  double& c_at(int coord, int m) { return c[coord][m]; }
 
   void compute_exact() {
     if (have_exact) return;
+    scale = 0;
+    bool any = false;
+    for (int k = 0; k < 4; ++k)
+      for (int s = 0; s < 2; ++s)
+        for (int c = 0; c < 3; ++c)
+          if (pair->x[k][s][c] != 0) {
+            const int e = dyadic(pair->x[k][s][c]).exponent;
+            scale = any ? std::min(scale, e) : e;
+            any = true;
+          }
+    mpz_class x;
     for (int c = 0; c < 3; ++c)
       for (int m = 0; m < kCoefficients; ++m) {
         const Term& t = terms[m];
-        mpq_class v = 0;
+        mpz_class& v = exact[c][m];
+        v = 0;
         for (int i = 0; i < t.count; ++i) {
-          const mpq_class x(pair->x[t.point[i]][t.time[i]][c]);
+          scaled_integer(x, pair->x[t.point[i]][t.time[i]][c], scale);
           if (t.sign[i] > 0) v += x;
           else v -= x;
         }
-        exact[c][m] = v;
       }
     have_exact = true;
   }
 
-  int exact_sign(int c, double t, double u, double v) {
-    compute_exact();
-    const mpq_class T(t), U(u), V(v);
+  // Sets `out` to F_c(t, u, v) 2^(-scale + 2 kParameterBits), an integer with the sign of F_c:
+  // with t = T 2^-50 (and so on), F 2^(100-scale) = (K0 2^50 + KT T) 2^50 + (KU 2^50 + KTU T) U
+  // + (KV 2^50 + KTV T) V.
+  void exact_value(int c, mpz_class& out) {
     const auto& e = exact[c];
-    const mpq_class value = (e[C0] + e[CT] * T) + U * (e[CU] + e[CTU] * T) + V * (e[CV] + e[CTV] * T);
-    return sgn(value);
+    a = e[C0];
+    mpz_mul_2exp(a.get_mpz_t(), a.get_mpz_t(), kParameterBits);
+    a += e[CT] * T;
+    mpz_mul_2exp(out.get_mpz_t(), a.get_mpz_t(), kParameterBits);
+    b = e[CU];
+    mpz_mul_2exp(b.get_mpz_t(), b.get_mpz_t(), kParameterBits);
+    b += e[CTU] * T;
+    out += b * U;
+    w = e[CV];
+    mpz_mul_2exp(w.get_mpz_t(), w.get_mpz_t(), kParameterBits);
+    w += e[CTV] * T;
+    out += w * V;
+  }
+
+  void set_parameters(double t, double u, double v) {
+    compute_exact();
+    T = static_cast<long>(std::ldexp(t, kParameterBits));
+    U = static_cast<long>(std::ldexp(u, kParameterBits));
+    V = static_cast<long>(std::ldexp(v, kParameterBits));
+  }
+
+  int exact_sign(int c, double t, double u, double v) {
+    set_parameters(t, u, v);
+    exact_value(c, sum);
+    return sgn(sum);
+  }
+
+  // Sign of n . F(t, u, v): n's components as integers times a common power of two.
+  int exact_direction_sign(const Eigen::Vector3d& n, double t, double u, double v) {
+    set_parameters(t, u, v);
+    int n_scale = 0;
+    bool any = false;
+    for (int c = 0; c < 3; ++c)
+      if (n[c] != 0) n_scale = any ? std::min(n_scale, dyadic(n[c]).exponent) : dyadic(n[c]).exponent, any = true;
+    mpz_class total = 0, value;
+    for (int c = 0; c < 3; ++c) {
+      if (n[c] == 0) continue;
+      exact_value(c, value);
+      scaled_integer(n_int, n[c], n_scale);
+      total += n_int * value;
+    }
+    return sgn(total);
   }
 };
 
@@ -130,6 +220,8 @@ struct Polynomial {
 // zero). When the computed S is 0 every term is exactly zero, so the value is exactly 0.
 constexpr double kUnitRoundoff = 0x1p-53;
 constexpr double kRelativeBound = 10.0 * kUnitRoundoff;
+constexpr double kDirectionBound = 16.0 * kUnitRoundoff;
+constexpr double kTinyAbsolute = 1e-300;
 
 // A box of parameters: dimension 0 is t, 1 is u, 2 is v. Corner i takes hi in dimension d when
 // bit d of i is set.
@@ -155,8 +247,9 @@ inline double corner(const Box& b, int i, int d) { return (i >> d) & 1 ? b.hi[d]
 // certified strict sign, so the box's image misses the origin.
 bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double values[3][8], CcdResult& stats) {
   bool exclude = false;
+  double magnitudes[3][8];
   for (int c = 0; c < 3; ++c) {
-    const double* k = poly.c[c];
+    const double* k = poly.rounded[c];
     int sign[8];
     bool positive = false, negative = false, unknown = false;
     for (int it = 0; it < 2; ++it) {
@@ -171,6 +264,7 @@ bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double va
           const double value = g0 + (gu * u + gv * v);
           const double magnitude = m0 + (mu * u + mv * v);
           values[c][i] = value;
+          magnitudes[c][i] = magnitude;
           sign[i] = 2;  // undecided
           if (!params.exact_only && poly.filter_ok) {
             const double bound = kRelativeBound * magnitude;
@@ -196,7 +290,38 @@ bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double va
     }
     if (!zero && positive != negative) exclude = true;
   }
-  return exclude;
+  if (exclude) return true;
+  // The same test along the pair's plane normals (any fixed direction n works: n . F is
+  // multilinear too). Sign of n . F at a corner: the coordinates' errors weighted by |n_c| plus
+  // the rounding of the dot product, below 16u sum_c |n_c| S_c (|n_c| <= 1; kTinyAbsolute
+  // covers underflowing products); undecided signs are decided exactly.
+  for (const Eigen::Vector3d& n : poly.directions) {
+    bool positive = false, negative = false, zero = false;
+    int sign[8];
+    for (int i = 0; i < 8; ++i) {
+      sign[i] = 2;
+      if (!params.exact_only && poly.filter_ok) {
+        const double value = n[0] * values[0][i] + n[1] * values[1][i] + n[2] * values[2][i];
+        const double bound = kDirectionBound * (std::fabs(n[0]) * magnitudes[0][i] + std::fabs(n[1]) * magnitudes[1][i] +
+                                                std::fabs(n[2]) * magnitudes[2][i]) + kTinyAbsolute;
+        if (value > bound) sign[i] = 1;
+        else if (value < -bound) sign[i] = -1;
+      }
+      positive |= sign[i] == 1;
+      negative |= sign[i] == -1;
+      if (positive && negative) break;
+    }
+    for (int i = 0; i < 8 && !zero && !(positive && negative); ++i) {
+      if (sign[i] != 2) continue;
+      ++stats.exact_signs;
+      sign[i] = poly.exact_direction_sign(n, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      positive |= sign[i] == 1;
+      negative |= sign[i] == -1;
+      zero |= sign[i] == 0;
+    }
+    if (!zero && positive != negative) return true;
+  }
+  return false;
 }
 
 enum class Verdict { Excluded, Accepted, Split };

@@ -5,9 +5,10 @@
 // The pair's separation vector F(t, u, v) (vertex minus face point, or point on edge a minus
 // point on edge b) is multilinear in the time t and the two contact parameters (u, v), so the
 // image of a parameter box lies in the convex hull of the images of its 8 corners. A box is
-// discarded only when, in some coordinate, all 8 corner values are certified to have the same
-// strict sign: each sign comes from a floating-point evaluation with a rigorous forward error
-// bound, and from exact rational arithmetic (GMP) when the bound cannot decide. A box whose
+// discarded only when, in some coordinate (or along the pair's plane normal at t = 0 or t = 1),
+// all 8 corner values are certified to have the same strict sign: each sign comes from a
+// floating-point evaluation with a rigorous forward error bound, and from exact integer
+// arithmetic (GMP; inputs and corners are dyadic) when the bound cannot decide. A box whose
 // image is narrower than `tolerance` (or that can no longer be split) is a contact: boxes are
 // refined depth first until one is found or all are discarded, so every true contact is
 // reported. The boxes starting earlier than that contact are then refined earliest first (at

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "loom/core/errors.hpp"
 #include "loom/experiments/render/montage.hpp"
 #include "loom/experiments/render/png.hpp"
 #include "loom/experiments/render/run_dir.hpp"
@@ -240,4 +241,30 @@ TEST(RenderRun, TelemetryPlotsAreWrittenAndBadTelemetryIsAnError) {
   const auto bad = run_loom("render " + dir + " --frames 0 --no-montage");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("telemetry.jsonl:4"), std::string::npos) << bad.out;
+}
+
+TEST(RenderRunDir, IndexOrdersObstaclesByNumberAndIgnoresOtherFiles) {
+  const std::string dir = loom::test::temp_dir() + "/run";
+  fs::create_directories(dir + "/frames");
+  const std::string box = box_obj(0, 0, 0, 1, 2, 3);
+  for (const char* name : {"00003.obj", "00001.obj", "obstacle_10_00001.obj", "obstacle_2_00001.obj",
+                           "obstacle_0_00003.obj", "obstacle_x_00001.obj", "notes.obj", "00002.obj.tmp"})
+    loom::test::write_text(dir + "/frames", name, box);
+  const RunIndex index = index_run(dir);
+  EXPECT_EQ(index.frames, (std::vector<int>{1, 3}));
+  const auto obs = obstacle_frame_paths(index, 1);
+  ASSERT_EQ(obs.size(), 2u);
+  EXPECT_NE(obs[0].find("obstacle_2_00001"), std::string::npos);
+  EXPECT_NE(obs[1].find("obstacle_10_00001"), std::string::npos);
+  EXPECT_TRUE(obstacle_frame_paths(index, 2).empty());
+  const Bounds b = run_bounds(index);
+  EXPECT_EQ(b.lo, Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(b.hi, Eigen::Vector3d(1, 2, 3));
+  loom::test::write_text(dir + "/frames", "00003.obj", "# c\nv 1 2\n");
+  try {
+    scan_obj_bounds(dir + "/frames/00003.obj");
+    FAIL();
+  } catch (const loom::ParseError& e) {
+    EXPECT_EQ(e.line(), 2);
+  }
 }

@@ -22,7 +22,8 @@ std::string frame_png(const std::string& dir, int frame) {
 }  // namespace
 
 RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& opt) {
-  const std::vector<int> all = list_frames(run_dir);
+  const RunIndex index = index_run(run_dir);
+  const std::vector<int>& all = index.frames;
   RenderRunResult r;
   if (opt.frames.empty()) {
     r.frames = spread_frames(all, opt.spread_count);
@@ -37,8 +38,8 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
   }
   // Load everything first so a malformed frame fails before any image is written.
   std::vector<FrameGeometry> geometry;
-  for (int f : r.frames) geometry.push_back(load_frame(run_dir, f));
-  const Bounds framing = run_bounds(run_dir, all);
+  for (int f : r.frames) geometry.push_back(load_frame(index, f));
+  const Bounds framing = run_bounds(index);
   const RunHints hints = read_run_hints(run_dir);
 
   RenderParams p = opt.params;

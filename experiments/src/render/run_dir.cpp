@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -48,51 +49,53 @@ fs::path frames_dir(const std::string& run_dir) { return fs::path(run_dir) / "fr
 
 }  // namespace
 
-std::vector<int> list_frames(const std::string& run_dir) {
+RunIndex index_run(const std::string& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) throw Error("run directory '" + run_dir + "' does not exist");
   const fs::path fd = frames_dir(run_dir);
   if (!fs::is_directory(fd, ec)) throw Error("run directory '" + run_dir + "' has no frames/ folder");
-  std::vector<int> frames;
+  RunIndex index;
+  index.dir = run_dir;
+  std::map<int, std::map<int, std::string>> obstacles;  // frame -> K -> path: sorted, not directory order
   for (const auto& e : fs::directory_iterator(fd, ec)) {
     if (!e.is_regular_file() || e.path().extension() != ".obj") continue;
     const std::string stem = e.path().stem().string();
-    if (all_digits(stem) && stem.size() <= 9) frames.push_back(std::stoi(stem));
+    int k = 0, f = 0;
+    if (all_digits(stem) && stem.size() <= 9)
+      index.frames.push_back(std::stoi(stem));
+    else if (parse_obstacle_stem(stem, k, f))
+      obstacles[f][k] = e.path().string();
   }
   if (ec) throw Error("cannot list " + fd.string() + ": " + ec.message());
-  if (frames.empty()) throw Error("run directory '" + run_dir + "' has no cloth frames (frames/NNNNN.obj)");
-  std::sort(frames.begin(), frames.end());
-  return frames;
+  if (index.frames.empty()) throw Error("run directory '" + run_dir + "' has no cloth frames (frames/NNNNN.obj)");
+  std::sort(index.frames.begin(), index.frames.end());
+  for (const auto& [f, by_k] : obstacles)
+    for (const auto& [k, path] : by_k) index.obstacles[f].push_back(path);
+  return index;
 }
+
+std::vector<int> list_frames(const std::string& run_dir) { return index_run(run_dir).frames; }
 
 std::string cloth_frame_path(const std::string& run_dir, int frame) {
   return (frames_dir(run_dir) / (frame_name(frame) + ".obj")).string();
 }
 
-std::vector<std::string> obstacle_frame_paths(const std::string& run_dir, int frame) {
-  std::map<int, std::string> by_index;  // ordered by obstacle index, not directory order
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(frames_dir(run_dir), ec)) {
-    if (!e.is_regular_file() || e.path().extension() != ".obj") continue;
-    int k = 0, f = 0;
-    if (parse_obstacle_stem(e.path().stem().string(), k, f) && f == frame) by_index[k] = e.path().string();
-  }
-  std::vector<std::string> out;
-  for (const auto& [k, p] : by_index) out.push_back(p);
-  return out;
+std::vector<std::string> obstacle_frame_paths(const RunIndex& index, int frame) {
+  auto it = index.obstacles.find(frame);
+  return it == index.obstacles.end() ? std::vector<std::string>{} : it->second;
 }
 
-FrameGeometry load_frame(const std::string& run_dir, int frame) {
+FrameGeometry load_frame(const RunIndex& index, int frame) {
   FrameGeometry g;
   g.frame = frame;
-  const std::string cloth = cloth_frame_path(run_dir, frame);
+  const std::string cloth = cloth_frame_path(index.dir, frame);
   if (!fs::exists(cloth)) throw Error("frame " + std::to_string(frame) + " does not exist (" + cloth + ")");
   g.cloth = core::read_obj_soup(cloth);  // without vt only a flat cloth has material coordinates
   // Obstacles need no material coordinates: accept any shape when deriving the unused u.
   core::ObjReadOptions obstacle_opt;
   obstacle_opt.ignore_vt = true;
   obstacle_opt.flat_tolerance = std::numeric_limits<double>::infinity();
-  for (const auto& path : obstacle_frame_paths(run_dir, frame)) g.obstacles.push_back(core::read_obj_soup(path, obstacle_opt));
+  for (const auto& path : obstacle_frame_paths(index, frame)) g.obstacles.push_back(core::read_obj_soup(path, obstacle_opt));
   return g;
 }
 
@@ -105,20 +108,26 @@ Bounds scan_obj_bounds(const std::string& path) {
   while (std::getline(in, line)) {
     ++n;
     if (line.size() < 2 || line[0] != 'v' || !std::isspace(static_cast<unsigned char>(line[1]))) continue;
-    std::istringstream ss(line.substr(1));
     Eigen::Vector3d p;
-    if (!(ss >> p.x() >> p.y() >> p.z()) || !p.allFinite())
-      throw ParseError(path, n, "malformed vertex: expected 'v x y z' with finite numbers");
+    const char* c = line.c_str() + 1;
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) {
+      char* end = nullptr;
+      p[i] = std::strtod(c, &end);
+      ok = end != c;
+      c = end;
+    }
+    if (!ok || !p.allFinite()) throw ParseError(path, n, "malformed vertex: expected 'v x y z' with finite numbers");
     b.add(p);
   }
   return b;
 }
 
-Bounds run_bounds(const std::string& run_dir, const std::vector<int>& frames) {
+Bounds run_bounds(const RunIndex& index) {
   Bounds b;
-  for (int f : frames) {
-    b.add(scan_obj_bounds(cloth_frame_path(run_dir, f)));
-    for (const auto& p : obstacle_frame_paths(run_dir, f)) b.add(scan_obj_bounds(p));
+  for (int f : index.frames) {
+    b.add(scan_obj_bounds(cloth_frame_path(index.dir, f)));
+    for (const auto& p : obstacle_frame_paths(index, f)) b.add(scan_obj_bounds(p));
   }
   return b;
 }

@@ -2,6 +2,7 @@
 // Reading a run directory for rendering: DIR/frames/NNNNN.obj (cloth), DIR/frames/
 // obstacle_K_NNNNN.obj (obstacle K), DIR/config.json (sizing bounds and gravity, when present).
 #include <Eigen/Core>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,19 +16,29 @@ namespace loom::experiments::render {
 // frames/ subfolder is missing or holds no cloth frame.
 std::vector<int> list_frames(const std::string& run_dir);
 
+// Every frame file of a run, from one scan of DIR/frames (cheap for long runs).
+struct RunIndex {
+  std::string dir;
+  std::vector<int> frames;                               // cloth frames, ascending
+  std::map<int, std::vector<std::string>> obstacles;     // frame -> obstacle files ordered by K
+};
+// Same errors as list_frames.
+RunIndex index_run(const std::string& run_dir);
+
 std::string cloth_frame_path(const std::string& run_dir, int frame);
 // Obstacle files of the frame, ordered by obstacle index K.
-std::vector<std::string> obstacle_frame_paths(const std::string& run_dir, int frame);
+std::vector<std::string> obstacle_frame_paths(const RunIndex& index, int frame);
 
-// Reads the cloth (with vt, required) and the obstacles of a frame with core::read_obj_soup.
+// Reads the cloth and the obstacles of a frame with core::read_obj_soup. The cloth's material
+// coordinates come from vt (or its plane when it has no vt and is flat).
 // Throws loom::ParseError / loom::Error naming the file for a malformed or missing frame.
-FrameGeometry load_frame(const std::string& run_dir, int frame);
+FrameGeometry load_frame(const RunIndex& index, int frame);
 
 // Bounds of the `v` lines of an OBJ file (a light scan used to frame a whole sequence).
 // Throws loom::ParseError for an unreadable file or a malformed vertex line.
 Bounds scan_obj_bounds(const std::string& path);
-// Bounds over the cloth and obstacles of all the given frames.
-Bounds run_bounds(const std::string& run_dir, const std::vector<int>& frames);
+// Bounds over the cloth and obstacles of every frame of the run.
+Bounds run_bounds(const RunIndex& index);
 
 // `count` frames spread evenly over `all` (first and last included); all of them when fewer.
 std::vector<int> spread_frames(const std::vector<int>& all, int count);

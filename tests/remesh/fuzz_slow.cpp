@@ -15,7 +15,7 @@ TEST(FuzzSlow, FiveSeedsThreeMeshes) {
       std::cout << "mesh " << name << " seed " << s << "\n";
       core::ClothMesh m = core::build_cloth_mesh(remesh::fuzz_mesh(name));
       remesh::FuzzOptions opt;
-      opt.ops = 5000;
+      opt.ops = 20000;
       opt.seed = s;
       remesh::FuzzResult r = remesh::run_fuzz(m, opt);
       ASSERT_TRUE(r.ok) << name << " seed " << s << " op " << r.op_index << " (" << r.op << ")\n"

@@ -1,0 +1,100 @@
+// loom remesh, loom quality, loom fuzz through the command line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using loom::test::run_loom;
+
+namespace {
+
+std::string make_sheet(const std::string& dir, int n) {
+  std::string path = dir + "/sheet.obj";
+  auto r = run_loom("sheet -o " + path + " --nx " + std::to_string(n) + " --ny " + std::to_string(n));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  return path;
+}
+
+nlohmann::json parse_json(const std::string& text) {
+  auto start = text.find('{');
+  return nlohmann::json::parse(text.substr(start == std::string::npos ? 0 : start));
+}
+
+}  // namespace
+
+TEST(RemeshCli, RemeshThenQualityMeetsTheSize) {
+  std::string dir = loom::test::temp_dir();
+  std::string in = make_sheet(dir, 2), out = dir + "/out.obj";
+  auto r = run_loom("remesh " + in + " --size 0.1,0.02,30 -o " + out + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  auto stats = parse_json(r.out);
+  EXPECT_GT(stats["splits"].get<long>(), 100);
+  EXPECT_TRUE(stats["split_converged"].get<bool>());
+  ASSERT_TRUE(std::filesystem::exists(out));
+  EXPECT_EQ(run_loom("check " + out).exit_code, 0);
+  auto q = run_loom("quality " + out + " --size 0.1,0.02,30 --json");
+  ASSERT_EQ(q.exit_code, 0) << q.out;
+  auto j = parse_json(q.out);
+  EXPECT_LE(j["metric"]["edge_size"]["max"].get<double>(), 1.0);
+  EXPECT_GE(j["metric"]["edge_size"]["share_in_half_one"].get<double>(), 0.8);
+  EXPECT_GE(j["metric"]["min_angle_deg"]["p5"].get<double>(), 30.0);
+  for (const char* space : {"material", "world", "metric"})
+    for (const char* k : {"min", "p1", "p5", "p50"}) {
+      EXPECT_TRUE(j[space]["min_angle_deg"].contains(k));
+      EXPECT_TRUE(j[space]["aspect"].contains(k));
+    }
+  EXPECT_TRUE(j["metric"]["edge_size"].contains("share_le_1"));
+  EXPECT_TRUE(j["metric"]["edge_size"].contains("share_in_sqrt2"));
+  // Without --size the mesh's own sizing field is the metric; without --json a summary.
+  auto plain = run_loom("quality " + out);
+  EXPECT_EQ(plain.exit_code, 0) << plain.out;
+  EXPECT_NE(plain.out.find("triangles"), std::string::npos);
+}
+
+TEST(RemeshCli, BadInputsAreClearErrors) {
+  std::string dir = loom::test::temp_dir();
+  std::string in = make_sheet(dir, 2);
+  auto r = run_loom("remesh " + in + " --size fine -o " + dir + "/o.obj");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("'fine' is not a number"), std::string::npos) << r.out;
+  r = run_loom("remesh " + in + " --size 0.1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("usage: loom remesh"), std::string::npos) << r.out;
+  r = run_loom("remesh " + dir + "/missing.obj --size 0.1 -o " + dir + "/o.obj");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("missing.obj"), std::string::npos) << r.out;
+  r = run_loom("quality " + in + " --size 0.1,-1,0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("positive"), std::string::npos) << r.out;
+  r = run_loom("fuzz --mesh torus --ops 10");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("unknown mesh 'torus'"), std::string::npos) << r.out;
+  r = run_loom("fuzz --ops -3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--ops must be non-negative"), std::string::npos) << r.out;
+  r = run_loom("fuzz --ops many");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("expected an integer"), std::string::npos) << r.out;
+}
+
+TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
+  std::uint64_t seed = loom::test::test_seed(9);
+  std::cout << "seed " << seed << "\n";
+  for (const char* mesh : {"sheet", "holes", "two-components"}) {
+    auto r = run_loom(std::string("fuzz --mesh ") + mesh + " --ops 2000 --seed " + std::to_string(seed));
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    auto j = parse_json(r.out);
+    EXPECT_TRUE(j["ok"].get<bool>());
+    EXPECT_EQ(j["euler_characteristic"][0], j["euler_characteristic"][1]);
+    EXPECT_EQ(j["boundary_loops"][0], j["boundary_loops"][1]);
+    EXPECT_NEAR(j["material_area"][0].get<double>(), j["material_area"][1].get<double>(), 1e-12);
+    EXPECT_GT(j["collapses"].get<long>(), 50) << mesh;
+  }
+  // A mesh file works too.
+  std::string dir = loom::test::temp_dir();
+  auto r = run_loom("fuzz --mesh " + make_sheet(dir, 4) + " --ops 500 --seed 2");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+}

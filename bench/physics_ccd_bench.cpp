@@ -54,8 +54,9 @@ void run(benchmark::State& state, int kind, bool exact_only) {
       benchmark::DoNotOptimize(r.toi);
     }
   state.counters["queries"] = static_cast<double>(queries.size());
-  state.counters["us_per_query"] = benchmark::Counter(
-      static_cast<double>(queries.size()) * state.iterations() / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  // CPU time per query (an inverted rate prints as a time, e.g. "11.1us").
+  state.counters["time_per_query"] = benchmark::Counter(static_cast<double>(queries.size()) * state.iterations(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["hit_fraction"] = static_cast<double>(hits) / (static_cast<double>(queries.size()) * state.iterations());
 }
 

@@ -25,6 +25,7 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 // destructors between setjmp and the libpng calls, so the jump is well-defined; they return
 // false with libpng's message in `err`.
 constexpr std::size_t kErrLen = 256;
+constexpr int kMaxSide = 16384;  // pixels, as for Image
 
 void on_png_error(png_structp png, png_const_charp msg) {
   char* err = static_cast<char*>(png_get_error_ptr(png));
@@ -79,18 +80,21 @@ bool read_rows(std::FILE* f, std::vector<std::uint8_t>* rgb, int* w, int* h, cha
   if (type == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
   if (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   if (type & PNG_COLOR_MASK_ALPHA) png_set_strip_alpha(png);
-  png_set_interlace_handling(png);
+  const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   if (png_get_rowbytes(png, info) != static_cast<png_size_t>(3) * static_cast<png_size_t>(*w)) {
     std::snprintf(err, kErrLen, "unsupported PNG layout");
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
+  if (*w <= 0 || *h <= 0 || *w > kMaxSide || *h > kMaxSide) {
+    std::snprintf(err, kErrLen, "image size %dx%d is out of range", *w, *h);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
   rgb->resize(static_cast<std::size_t>(3) * *w * *h);
-  std::vector<png_bytep>* rows = new std::vector<png_bytep>(*h);  // freed below; no destructor skipped
-  for (int y = 0; y < *h; ++y) (*rows)[y] = rgb->data() + static_cast<std::size_t>(3) * *w * y;
-  png_read_image(png, rows->data());
-  delete rows;
+  for (int pass = 0; pass < passes; ++pass)  // interlaced files revisit every row once per pass
+    for (int y = 0; y < *h; ++y) png_read_row(png, rgb->data() + static_cast<std::size_t>(3) * *w * y, nullptr);
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
   return true;

@@ -8,6 +8,9 @@
 #include <string>
 
 #include "loom/physics/collision/ccd_queries.hpp"
+#include "loom/physics/collision/impacts.hpp"
+#include "loom/physics/collision/proximity.hpp"
+#include "loom/physics/collision/triangle_intersection.hpp"
 
 namespace fs = std::filesystem;
 namespace col = loom::physics::collision;
@@ -65,8 +68,66 @@ void BM_CcdEdgeEdge(benchmark::State& s) { run(s, 1, false); }
 void BM_CcdAll(benchmark::State& s) { run(s, 2, false); }
 void BM_CcdAllExactOnly(benchmark::State& s) { run(s, 2, true); }
 
+// A flat n x n sheet of side 1 m (the degenerate case of cloth at rest: every pair coplanar)
+// moving by up to `motion` m per step, deterministic pseudo-random.
+struct FlatSheet {
+  Eigen::MatrixXi faces;
+  Eigen::MatrixXd x0, x1;
+};
+FlatSheet flat_sheet(int n, double motion) {
+  FlatSheet s;
+  s.x0.resize((n + 1) * (n + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) s.x0.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0.0;
+  s.x1 = s.x0;
+  std::uint64_t state = 12345;
+  auto next = [&] {  // xorshift, in [-1, 1)
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return double(state >> 11) / double(1ull << 52) - 1.0;
+  };
+  for (int v = 0; v < s.x1.rows(); ++v) s.x1.row(v) += motion * Eigen::RowVector3d(next(), next(), next());
+  s.faces.resize(2 * n * n, 3);
+  int f = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, e = c + 1;
+      s.faces.row(f++) << a, b, e;
+      s.faces.row(f++) << a, e, c;
+    }
+  return s;
+}
+
+// Broad phase + CCD over one step of a 40 x 40 sheet (3200 faces): rest (coplanar, no motion)
+// and a small motion (1 mm) per step.
+void BM_SelfImpactsFlatSheet(benchmark::State& state) {
+  const FlatSheet s = flat_sheet(40, state.range(0) * 1e-3);
+  loom::physics::collision::SweptMesh mesh(s.faces, int(s.x0.rows()));
+  std::size_t impacts = 0;
+  for (auto _ : state) impacts = loom::physics::collision::self_impacts(mesh, s.x0, s.x1).size();
+  state.counters["impacts"] = double(impacts);
+}
+
+// Proximity pairs (2 x 5 mm) and exact self-intersection count of the same sheet.
+void BM_SelfProximityFlatSheet(benchmark::State& state) {
+  const FlatSheet s = flat_sheet(40, 1e-3);
+  loom::physics::collision::SweptMesh mesh(s.faces, int(s.x0.rows()));
+  std::size_t pairs = 0;
+  for (auto _ : state) pairs = loom::physics::collision::self_proximity(mesh, s.x1, 0.01).size();
+  state.counters["pairs"] = double(pairs);
+}
+void BM_SelfIntersectionsFlatSheet(benchmark::State& state) {
+  const FlatSheet s = flat_sheet(40, 1e-3);
+  loom::physics::collision::SweptMesh mesh(s.faces, int(s.x0.rows()));
+  std::size_t pairs = 0;
+  for (auto _ : state) pairs = loom::physics::collision::self_intersecting_face_pairs(mesh, s.x1).size();
+  state.counters["intersecting"] = double(pairs);
+}
+
 }  // namespace
 
+BENCHMARK(BM_SelfImpactsFlatSheet)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SelfProximityFlatSheet)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SelfIntersectionsFlatSheet)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CcdVertexFace)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CcdEdgeEdge)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CcdAll)->Unit(benchmark::kMillisecond);

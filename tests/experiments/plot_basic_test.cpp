@@ -152,6 +152,11 @@ TEST(PlotTelemetry, ReadsRowsSeriesAndPhasesAndNamesBadLines) {
   EXPECT_EQ(f.y, (std::vector<double>{10, 14}));
   EXPECT_EQ(phase_names(rows), (std::vector<std::string>{"physics", "remeshing", "output"}));
   EXPECT_EQ(phase_series(rows, "frame", "remeshing", "r").x, (std::vector<double>{0}));
+  EXPECT_EQ(telemetry_values(rows, "phases.physics"), (std::vector<double>{0.3, 0.4}));
+  EXPECT_EQ(telemetry_values(rows, "phases.remeshing"), (std::vector<double>{0.1}));
+  EXPECT_EQ(telemetry_values(rows, "faces"), (std::vector<double>{10, 14}));
+  EXPECT_TRUE(telemetry_values(rows, "faces.x").empty());
+  EXPECT_TRUE(telemetry_values(rows, "nothing").empty());
   EXPECT_EQ(time_per_frame_plot({{"", rows}}).width(), 800);
   EXPECT_EQ(faces_over_time_plot({{"a", rows}, {"b", rows}}).height(), 500);
 

@@ -61,6 +61,29 @@ Series phase_series(const std::vector<core::json>& rows, const std::string& x_ke
   return s;
 }
 
+std::vector<double> telemetry_values(const std::vector<core::json>& rows, const std::string& key_path) {
+  std::vector<std::string> keys;
+  std::size_t start = 0;
+  for (std::size_t dot; (dot = key_path.find('.', start)) != std::string::npos; start = dot + 1)
+    keys.push_back(key_path.substr(start, dot - start));
+  keys.push_back(key_path.substr(start));
+  std::vector<double> out;
+  for (const auto& r : rows) {
+    const core::json* node = &r;
+    for (const auto& k : keys) {
+      if (!node->is_object()) {
+        node = nullptr;
+        break;
+      }
+      auto it = node->find(k);
+      node = it == node->end() ? nullptr : &*it;
+      if (!node) break;
+    }
+    if (node && node->is_number()) out.push_back(node->get<double>());
+  }
+  return out;
+}
+
 std::vector<std::string> phase_names(const std::vector<core::json>& rows) {
   std::vector<std::string> names;
   for (const auto& r : rows) {

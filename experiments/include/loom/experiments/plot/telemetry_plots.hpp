@@ -19,6 +19,9 @@ Series telemetry_series(const std::vector<core::json>& rows, const std::string& 
 // (row[x_key], row["phases"][phase]) likewise.
 Series phase_series(const std::vector<core::json>& rows, const std::string& x_key, const std::string& phase,
                     std::string name);
+// The numbers at a dotted key path ("faces", "phases.physics", "quality.aspect_p50") of every
+// row that has a number there, in file order (for histograms and summaries).
+std::vector<double> telemetry_values(const std::vector<core::json>& rows, const std::string& key_path);
 // Phase names present in any row's "phases", in first-seen order.
 std::vector<std::string> phase_names(const std::vector<core::json>& rows);
 

@@ -30,7 +30,7 @@ Camera frame_camera(const Bounds& bounds, const CameraParams& params, int width,
   c.forward = -params.view.normalized();
   Eigen::Vector3d up_hint = params.up.norm() > 0 ? params.up.normalized() : Eigen::Vector3d::UnitZ();
   if (std::abs(up_hint.dot(c.forward)) > 0.999)  // looking straight along up: pick another up
-    up_hint = std::abs(c.forward.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    up_hint = std::abs(c.forward.y()) < 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
   c.right = c.forward.cross(up_hint).normalized();
   c.up = c.right.cross(c.forward).normalized();
   const double half_fov = 0.5 * params.fov_deg * M_PI / 180.0;

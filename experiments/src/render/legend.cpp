@@ -70,7 +70,7 @@ void draw_legend(Image& img, int x, int y, int w, int h, const ColourScale& s, b
   draw_text(img, bx + sw + 5 * scale, cy + (sw - text_height(scale)) / 2, "anisotropic", ink, scale);
   cy += line + 2 * scale;
   char buf[48];
-  std::snprintf(buf, sizeof buf, "(s1/s2 >= %.3g)", s.anisotropy_full);
+  std::snprintf(buf, sizeof buf, "(s1/s2 %.3g -> %.3g)", s.anisotropy_start, s.anisotropy_full);  // tint ramp
   draw_text(img, bx + sw + 5 * scale, cy, buf, {0.35, 0.35, 0.35}, scale);
   cy += line + 4 * scale;
   if (with_obstacles) {

@@ -33,6 +33,8 @@ const char* to_string(OpStatus s) {
     case OpStatus::LowAspect: return "low_aspect";
     case OpStatus::EdgeTooLong: return "edge_too_long";
     case OpStatus::Removed: return "removed";
+    case OpStatus::NoImprovement: return "no_improvement";
+    case OpStatus::OutsideStar: return "outside_star";
   }
   return "unknown";
 }
@@ -278,6 +280,70 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
     }
   }
   return {OpStatus::Done, r};
+}
+
+namespace {
+
+// Smallest angle (rad) of triangle (a, b, c) measured in the metric M.
+double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                        const core::SizingTensor& M) {
+  const Eigen::Vector2d p[3] = {a, b, c};
+  double worst = M_PI;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector2d e1 = p[(k + 1) % 3] - p[k], e2 = p[(k + 2) % 3] - p[k];
+    double n1 = std::sqrt(std::max(0.0, e1.dot(M * e1))), n2 = std::sqrt(std::max(0.0, e2.dot(M * e2)));
+    if (n1 == 0 || n2 == 0) return 0;
+    worst = std::min(worst, std::acos(std::clamp(e1.dot(M * e2) / (n1 * n2), -1.0, 1.0)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& target) {
+  Mesh& m = mesh_.mesh();
+  if (m.is_removed(v)) return OpStatus::Removed;
+  if (mesh_.pinned(v)) return OpStatus::Pinned;
+  if (on_boundary(m, v)) return OpStatus::BoundaryVertex;
+  const Point2 unew(target.x(), target.y());
+  const core::SizingTensor Mv = transfer_.metric ? transfer_.metric(target) : mesh_.sizing(v);
+  double before = M_PI, after = M_PI;
+  FaceId home = Mesh::null_face();
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+    // Face (v, p, q) counter-clockwise: g ends at v, next(g) leaves v.
+    VertexId p = m.target(m.next(g)), q = m.source(g);
+    const Point2 &up = mesh_.u(p), &uq = mesh_.u(q);
+    if (CGAL::orientation(unew, up, uq) != CGAL::POSITIVE) return OpStatus::Inverted;
+    if (home == Mesh::null_face() && CGAL::orientation(mesh_.u(v), up, unew) != CGAL::NEGATIVE &&
+        CGAL::orientation(mesh_.u(v), unew, uq) != CGAL::NEGATIVE)
+      home = m.face(g);
+    core::SizingTensor M = (mesh_.sizing(v) + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
+    core::SizingTensor Mn = (Mv + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
+    before = std::min(before, metric_min_angle(ev(mesh_.u(v)), ev(up), ev(uq), M));
+    after = std::min(after, metric_min_angle(target, ev(up), ev(uq), Mn));
+    Eigen::Vector2d d = target - ev(up);
+    if (std::sqrt(std::max(0.0, d.dot(0.5 * (Mv + mesh_.sizing(p)) * d))) > 1) return OpStatus::EdgeTooLong;
+  }
+  if (home == Mesh::null_face()) return OpStatus::OutsideStar;
+  if (!(after > before)) return OpStatus::NoImprovement;
+  // Linear interpolation of x, x0, v in the old star triangle containing the new u.
+  auto vs = mesh_.face_vertices(home);
+  Eigen::Vector2d a = ev(mesh_.u(vs[0])), b = ev(mesh_.u(vs[1])), c = ev(mesh_.u(vs[2]));
+  double area = cross(b - a, c - a);
+  double w[3] = {cross(b - target, c - target) / area, cross(c - target, a - target) / area, 0};
+  w[2] = 1 - w[0] - w[1];
+  Eigen::Vector3d x = Eigen::Vector3d::Zero(), x0 = x, vel = x;
+  for (int k = 0; k < 3; ++k) {
+    x += w[k] * ev(mesh_.x(vs[k]));
+    x0 += w[k] * ev(mesh_.x0(vs[k]));
+    vel += w[k] * ev(mesh_.velocity(vs[k]));
+  }
+  mesh_.u(v) = unew;
+  mesh_.x(v) = Point3(x.x(), x.y(), x.z());
+  mesh_.x0(v) = Point3(x0.x(), x0.y(), x0.z());
+  mesh_.velocity(v) = Vector3(vel.x(), vel.y(), vel.z());
+  mesh_.sizing(v) = Mv;
+  return OpStatus::Done;
 }
 
 }  // namespace loom::remesh

@@ -128,6 +128,28 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       break;
     }
   }
+  // Research option: tangential relaxation of interior vertices toward the centroid of their
+  // neighbours (an affine-invariant point, so also the metric-space centroid for a locally
+  // constant metric), each move accepted only when it improves the worst metric angle
+  // around the vertex and keeps every edge valid; then flips.
+  if (params.relax_vertices) {
+    for (int sweep = 0; sweep < params.relax_sweeps; ++sweep) {
+      const std::size_t nv = m.num_vertices();
+      for (std::size_t vi = 0; vi < nv; ++vi) {
+        VertexId v(static_cast<Mesh::size_type>(vi));
+        if (m.is_removed(v) || m.is_isolated(v)) continue;
+        Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+        int n = 0;
+        for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
+          centroid += Eigen::Vector2d(cm.u(m.source(h)).x(), cm.u(m.source(h)).y());
+          ++n;
+        }
+        if (ops.relocate(v, centroid / n) == OpStatus::Done) ++st.relocations;
+      }
+      std::vector<FaceId> all(m.faces().begin(), m.faces().end());
+      st.flips += flip_edges(ops, all);
+    }
+  }
   cm.collect_garbage();
   return st;
 }

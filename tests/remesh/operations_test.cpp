@@ -338,3 +338,28 @@ TEST(Split, RefusedWhenTheRoundedMidpointWouldInvertATriangle) {
   }
   EXPECT_TRUE(found) << "no near-flat configuration found";
 }
+
+TEST(Relocate, MovesAnInteriorVertexAndInterpolates) {
+  ClothMesh m = sheet(2);
+  for (auto v : m.mesh().vertices()) {  // world = an affine map of u, so interpolation is exact
+    m.x(v) = core::Point3(2 * m.u(v).x(), m.u(v).y(), 0.5 * m.u(v).x() + 0.25 * m.u(v).y());
+    m.sizing(v) = core::SizingTensor::Identity();
+  }
+  VertexId c = vertex_at(m, 0.5, 0.5);
+  m.u(c) = core::Point2(0.6, 0.55);  // off-centre: moving back to the centre improves angles
+  m.x(c) = core::Point3(1.2, 0.55, 0.3 + 0.1375);
+  MeshOperations ops(m, RemeshParams{});
+  EXPECT_EQ(ops.relocate(c, {0.5, 0.5}), OpStatus::Done);
+  EXPECT_EQ(m.u(c), core::Point2(0.5, 0.5));
+  EXPECT_NEAR(m.x(c).x(), 1.0, 1e-12);
+  EXPECT_NEAR(m.x(c).z(), 0.375, 1e-12);
+  EXPECT_EQ(ops.relocate(c, {0.6, 0.55}), OpStatus::NoImprovement);  // worse again: refused
+  EXPECT_EQ(ops.relocate(c, {1.2, 0.5}), OpStatus::Inverted);
+  EXPECT_EQ(ops.relocate(vertex_at(m, 0.5, 0), {0.5, 0.1}), OpStatus::BoundaryVertex);
+  m.set_pinned(c, true);
+  EXPECT_EQ(ops.relocate(c, {0.51, 0.5}), OpStatus::Pinned);
+  m.set_pinned(c, false);
+  for (auto v : m.mesh().vertices()) m.sizing(v) = core::SizingTensor::Identity() * 4.5;  // h ≈ 0.47
+  EXPECT_EQ(ops.relocate(c, {0.45, 0.5}), OpStatus::EdgeTooLong);
+  EXPECT_TRUE(core::check_invariants(m).ok());
+}

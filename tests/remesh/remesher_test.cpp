@@ -171,3 +171,26 @@ TEST(Quality, PercentilesNearestRank) {
   EXPECT_EQ(p.p5, 5);
   EXPECT_EQ(p.p50, 50);
 }
+
+TEST(Remesher, RelaxationRaisesTheWorstMetricAnglesAndKeepsTheTargets) {
+  // Research option relax_vertices (off by default): measured at 5:1, 30° and 0°.
+  for (const char* spec : {"0.1,0.02,30", "0.1,0.02,0"}) {
+    MetricField metric = parse_size_spec(spec);
+    ClothMesh plain = unit_square(), relaxed = unit_square();
+    auto ref = core::make_reference(relaxed);
+    RemeshParams p;
+    remesh_static(plain, p, metric);
+    p.relax_vertices = true;
+    RemeshStats st = remesh_static(relaxed, p, metric);
+    EXPECT_GT(st.relocations, 100) << spec;
+    auto rep = core::check_invariants(relaxed, &ref);
+    ASSERT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+    QualityReport a = measure_quality(plain), b = measure_quality(relaxed);
+    std::cout << spec << ": metric p5 min angle " << a.metric.min_angle_deg.p5 << " -> " << b.metric.min_angle_deg.p5
+              << ", min " << a.metric.min_angle_deg.min << " -> " << b.metric.min_angle_deg.min << "\n";
+    EXPECT_GT(b.metric.min_angle_deg.p5, a.metric.min_angle_deg.p5 + 3) << spec;
+    EXPECT_GE(b.metric.min_angle_deg.min, a.metric.min_angle_deg.min - 1e-9) << spec;
+    EXPECT_LE(b.edge_size.max, 1.0);
+    EXPECT_GE(b.edge_size.share_in_half_one, 0.8);
+  }
+}

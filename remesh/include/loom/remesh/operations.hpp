@@ -25,6 +25,8 @@ enum class OpStatus {
   LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min
   EdgeTooLong,         // collapse: a new edge has size > 1 - α
   Removed,             // the element no longer exists
+  NoImprovement,       // relocate: the move would not improve the worst metric angle
+  OutsideStar,         // relocate: the target lies outside the vertex's star
 };
 const char* to_string(OpStatus s);
 
@@ -76,6 +78,11 @@ class MeshOperations {
   // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
+  // Moves an interior, unpinned vertex to material point `u` inside its star (research option
+  // relax_vertices): refused when a triangle around it would not be positive (exact), an edge
+  // around it would get size > 1, or the smallest metric angle around it would decrease.
+  // x, x0 and v are interpolated linearly in the star triangle that contains u.
+  OpStatus relocate(core::VertexId v, const Eigen::Vector2d& u);
 
  private:
   core::ClothMesh& mesh_;

@@ -39,6 +39,7 @@ struct RemeshParams {
   int collapse_rounds_max = 64;        // collapse loop passes before giving up
   bool conserve_momentum = false;      // correct velocities on collapse
   bool relax_vertices = false;         // research option: tangential relaxation in the metric
+  int relax_sweeps = 3;                // relaxation sweeps over the interior vertices
 };
 
 template <class V>
@@ -77,6 +78,7 @@ void visit(V& v, RemeshParams& p) {
   v.field("collapse_rounds_max", p.collapse_rounds_max, core::Range::at_least(1), "", "collapse passes cap");
   v.field("conserve_momentum", p.conserve_momentum, "momentum-conserving velocity correction on collapse");
   v.field("relax_vertices", p.relax_vertices, "tangential relaxation in the metric (research option)");
+  v.field("relax_sweeps", p.relax_sweeps, core::Range::at_least(1), "", "relaxation sweeps when relax_vertices is on");
 }
 
 }  // namespace loom::remesh

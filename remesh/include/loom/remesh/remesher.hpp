@@ -17,6 +17,7 @@ struct RemeshStats {
   long splits = 0;
   long flips = 0;
   long collapses = 0;
+  long relocations = 0;             // vertex moves (research option relax_vertices)
   int split_rounds = 0;
   int collapse_rounds = 0;
   bool split_converged = false;     // no edge of size > 1 left

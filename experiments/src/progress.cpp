@@ -41,7 +41,7 @@ ProgressReporter::ProgressReporter(std::ostream& os, long total, std::string lab
 }
 
 std::string ProgressReporter::status(long done, double elapsed) const {
-  const double rate = elapsed > 0 && done > 0 ? done / elapsed : 0.0;
+  const double rate = elapsed >= params_.rate_min_elapsed_s && elapsed > 0 && done > 0 ? done / elapsed : 0.0;
   char rate_buf[32];
   if (rate > 0)
     std::snprintf(rate_buf, sizeof rate_buf, rate >= 10 ? "%.0f" : "%.2g", rate);

@@ -100,6 +100,16 @@ TEST(ProgressReporter, AutoModeOnAStringStreamIsPlainAndRateUnknownAtStart) {
   EXPECT_EQ(os.str(), "");
 }
 
+TEST(ProgressReporter, NoRateOrEtaBeforeEnoughTimePassed) {
+  FakeClock clock;
+  std::ostringstream os;
+  ProgressReporter r(os, 8, "render", ProgressMode::Terminal, {}, clock.fn());
+  clock.t += 1e-6;
+  r.update(1);  // the first redraw on a terminal is immediate
+  EXPECT_NE(os.str().find("1/8 frames  -- frames/s  ETA --"), std::string::npos) << os.str();
+  EXPECT_EQ(r.status(4, 2.0), "render [###############---------------] 4/8 frames  2 frames/s  ETA 0:02");
+}
+
 TEST(ProgressReporter, DurationsFormat) {
   EXPECT_EQ(format_duration(0), "0:00");
   EXPECT_EQ(format_duration(7.4), "0:07");

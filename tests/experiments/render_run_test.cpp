@@ -119,6 +119,9 @@ TEST(RenderRun, DefaultRenderSpreadsFramesAndWritesMontage) {
   EXPECT_EQ(m.width(), l.width);
   EXPECT_EQ(m.height(), l.height);
   EXPECT_NE(ok.out.find("montage.png"), std::string::npos) << ok.out;
+  // Not a terminal: the progress reporter writes one plain closing line (6 frames + 6 tiles).
+  EXPECT_NE(ok.out.find("render: 12/12 images (100%)"), std::string::npos) << ok.out;
+  EXPECT_EQ(ok.out.find('\r'), std::string::npos);
 }
 
 TEST(RenderRun, ChosenFramesSizesAndFramingIndependentOfTheSelection) {

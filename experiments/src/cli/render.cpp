@@ -1,6 +1,7 @@
 // loom render RUN_DIR [--frames K,...] [--size WxH] [--view x,y,z] [--wire] ...: headless pictures.
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <cstdlib>
 #include <tuple>
 #include <ostream>
@@ -9,6 +10,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/plot/telemetry_plots.hpp"
+#include "loom/experiments/progress.hpp"
 #include "loom/experiments/render/png.hpp"
 #include "loom/experiments/render/render_run.hpp"
 
@@ -94,6 +96,15 @@ int cmd_render(const std::vector<std::string>& argv, std::ostream& out, std::ost
   const bool plots = !args.has("no-plots") && std::filesystem::exists(telemetry);
   if (plots) rows = plot::read_telemetry(telemetry);
 
+  // Progress on the error stream: a bar on a terminal, one closing line otherwise.
+  std::unique_ptr<ProgressReporter> progress;
+  ProgressParams pp;
+  pp.unit = "images";
+  opt.on_image = [&](int done, int total) {
+    if (!progress) progress = std::make_unique<ProgressReporter>(err, total, "render", ProgressMode::Auto, pp);
+    progress->update(done);
+    if (done == total) progress->finish();
+  };
   const render::RenderRunResult r = render::render_run(run_dir, opt);
   out << "rendered " << r.images.size() << " frame" << (r.images.size() == 1 ? "" : "s") << " (size scale "
       << r.colours.size_min << ".." << r.colours.size_max << " m):\n";

@@ -36,6 +36,12 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
       if (std::find(r.frames.begin(), r.frames.end(), f) == r.frames.end()) r.frames.push_back(f);  // once each
     }
   }
+  const int total = static_cast<int>(r.frames.size()) * (opt.montage ? 2 : 1);
+  int done = 0;
+  auto tick = [&] {
+    if (opt.on_image) opt.on_image(++done, total);
+  };
+  if (opt.on_image) opt.on_image(0, total);
   // Load everything first so a malformed frame fails before any image is written.
   std::vector<FrameGeometry> geometry;
   for (int f : r.frames) geometry.push_back(load_frame(index, f));
@@ -70,6 +76,7 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
     const std::string path = frame_png(out_dir.string(), g.frame);
     write_png(render_frame(g, framing, fp), path);
     r.images.push_back(path);
+    tick();
   }
   if (opt.montage) {
     RenderParams tp = p;
@@ -82,6 +89,7 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
     bool obstacles = false;
     for (const auto& g : geometry) {
       tiles.push_back(render_frame(g, framing, tp));
+      tick();
       labels.push_back("frame " + std::to_string(g.frame));
       obstacles = obstacles || !g.obstacles.empty();
     }

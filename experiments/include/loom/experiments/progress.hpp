@@ -12,6 +12,7 @@ struct ProgressParams {
   double terminal_interval_s = 0.1;  // s: fastest redraw of the bar on a terminal
   double plain_interval_s = 10.0;    // s: fastest period of plain lines
   int bar_width = 30;                // characters between the brackets
+  double rate_min_elapsed_s = 0.05;  // s: rate and ETA are shown once this much time has passed
   std::string unit = "frames";       // what is counted
 };
 

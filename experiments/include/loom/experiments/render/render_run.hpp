@@ -2,6 +2,7 @@
 // Rendering a run directory: chosen frames to DIR/render/NNNNN.png and a montage of them to
 // DIR/render/montage.png, all framed on the bounds over every frame of the run and coloured
 // on one size scale (config.json's size_min..size_max when present, else the frames' range).
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,6 +21,9 @@ struct RenderRunOptions {
   int tile_height = 0;
   bool montage = true;
   std::optional<std::pair<double, double>> size_range;  // colour scale override, m
+  // Called with (0, total) once the frames are chosen, then after each image (frames, then the
+  // montage tiles) with (done, total); may be empty.
+  std::function<void(int, int)> on_image;
 };
 
 struct RenderRunResult {

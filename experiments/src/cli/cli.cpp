@@ -74,7 +74,7 @@ const std::vector<Command>& commands() {
        "run a study's variants in parallel processes (resumable); writes summary.csv and summary.md", cmd_study},
       {"compare", "loom compare RUN_A RUN_B [--json]",
        "compare two runs: vertices, time per frame, remeshing share, quality", cmd_compare},
-      {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--json]",
+      {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--relax] [--json]",
        "remesh statically to an analytic size field (SPEC: h | hx,hy,deg | graded:h0,h1[,x0,x1])", cmd_remesh},
       {"quality", "loom quality MESH.obj [--size SPEC] [--json]",
        "mesh quality in material, world and metric space", cmd_quality},

@@ -16,13 +16,15 @@
 namespace loom::experiments {
 
 int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"size", true}, {"o", true}, {"json", false}});
-  const std::string usage = "usage: loom remesh MESH.obj --size SPEC -o OUT.obj [--json]";
+  Args args(argv, {{"size", true}, {"o", true}, {"json", false}, {"relax", false}});
+  const std::string usage = "usage: loom remesh MESH.obj --size SPEC -o OUT.obj [--relax] [--json]";
   if (args.positional().size() != 1 || !args.has("size") || !args.has("o")) throw Error(usage);
   remesh::MetricField metric = remesh::parse_size_spec(args.get("size"));
   core::ClothMesh mesh = core::read_obj(args.positional()[0]);
   const core::InvariantReference ref = core::make_reference(mesh);
-  remesh::RemeshStats st = remesh::remesh_static(mesh, remesh::RemeshParams{}, metric);
+  remesh::RemeshParams params;
+  params.relax_vertices = args.has("relax");  // research option: tangential vertex relaxation
+  remesh::RemeshStats st = remesh::remesh_static(mesh, params, metric);
   core::InvariantReport rep = core::check_invariants(mesh, &ref);
   if (!rep.ok()) {
     err << "loom remesh: invariants broken after remeshing:\n" << core::format_violations(rep.violations) << "\n";
@@ -30,7 +32,7 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
   }
   core::write_obj(mesh, args.get("o"));
   core::json j = {{"splits", st.splits}, {"flips", st.flips}, {"collapses", st.collapses},
-                  {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
+                  {"relocations", st.relocations}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
                   {"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"output", args.get("o")}};
   if (args.has("json"))
     out << j.dump(2) << "\n";

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <random>
 
+#include "loom/core/errors.hpp"
 #include "loom/physics/collision/predicates.hpp"
 #include "loom/physics/collision/triangle_intersection.hpp"
 #include "test_support.hpp"
@@ -45,6 +46,18 @@ TEST(CollisionPredicates, Orient3dIsExactNearDegeneracy) {
   EXPECT_EQ(col::orient2d({0.5, 0.5}, {12, 12}, {24, 24}), 0);
   EXPECT_EQ(col::orient2d({0.5 + e, 0.5}, {12, 12}, {24, 24}), -1);
   EXPECT_EQ(col::orient2d({0.5, 0.5 + e}, {12, 12}, {24, 24}), 1);
+}
+
+TEST(CollisionPredicates, NonFiniteInputsThrow) {
+  const Vector3d o(0, 0, 0), x(1, 0, 0), y(0, 1, 0), bad(0.2, std::nan(""), 1);
+  try {
+    col::orient3d(o, x, y, bad);
+    FAIL() << "no error for NaN";
+  } catch (const loom::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("orient3d: non-finite coordinate"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(col::orient2d({0, 0}, {1, 0}, {HUGE_VAL, 1}), loom::Error);
+  EXPECT_THROW(col::triangles_intersect(kUnit, {bad, x, y}), loom::Error);
 }
 
 TEST(CollisionTriangles, PiercingAndSeparated) {

@@ -2,8 +2,11 @@
 #include "loom/physics/collision/predicates.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <gmpxx.h>
+
+#include "loom/core/errors.hpp"
 
 namespace loom::physics::collision {
 namespace {
@@ -15,6 +18,12 @@ constexpr double kOrient3dBound = 8.0 * kUnitRoundoff;
 // Below this permanent a product may have underflowed and the relative bound does not hold.
 constexpr double kSmallestPermanent = 1e-250;
 
+// The exact fallback is reached by every non-finite input (its comparisons fail): reject it there.
+template <class... V>
+void require_finite(const char* what, const V&... points) {
+  if (!(points.allFinite() && ...)) throw Error(std::string(what) + ": non-finite coordinate");
+}
+
 }  // namespace
 
 int orient2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
@@ -25,6 +34,7 @@ int orient2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Ve
     if (det > bound) return 1;
     if (det < -bound) return -1;
   }
+  require_finite("orient2d", a, b, c);
   const mpq_class ax(a.x()), ay(a.y()), bx(b.x()), by(b.y()), cx(c.x()), cy(c.y());
   return sgn((bx - ax) * (cy - ay) - (by - ay) * (cx - ax));
 }
@@ -42,6 +52,7 @@ int orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Ve
     if (det > bound) return 1;
     if (det < -bound) return -1;
   }
+  require_finite("orient3d", a, b, c, d);
   mpq_class q[4][3];
   const Eigen::Vector3d* pts[4] = {&a, &b, &c, &d};
   for (int i = 0; i < 4; ++i)

@@ -62,11 +62,14 @@ void BM_Assembly(benchmark::State& st) {
   st.counters["nnz"] = static_cast<double>(matrix.matrix().nonZeros());
 }
 
-void step_benchmark(benchmark::State& st, physics::LinearSolver solver) {
+void step_benchmark(benchmark::State& st, physics::LinearSolver solver,
+                    physics::CgPreconditioner pre = physics::CgPreconditioner::IncompleteCholesky) {
   HangingSheet& hs = sheet(static_cast<int>(st.range(0)));
   physics::IntegratorParams ip;
   ip.linear_solver = solver;
+  ip.cg_preconditioner = pre;
   ip.cg_tolerance = 1e-6;
+  ip.cg_max_iterations = 10000;
   physics::Integrator integ(ip);
   physics::State s = hs.state;
   integ.step(s, hs.inputs);  // pattern + symbolic analysis outside the loop
@@ -80,11 +83,15 @@ void step_benchmark(benchmark::State& st, physics::LinearSolver solver) {
 }
 void BM_StepCholesky(benchmark::State& st) { step_benchmark(st, physics::LinearSolver::Cholesky); }
 void BM_StepCG(benchmark::State& st) { step_benchmark(st, physics::LinearSolver::ConjugateGradient); }
+void BM_StepCGJacobi(benchmark::State& st) {
+  step_benchmark(st, physics::LinearSolver::ConjugateGradient, physics::CgPreconditioner::Diagonal);
+}
 
 // 32² = 1024, 100² = 10000, 316² = 99856 vertices
 BENCHMARK(BM_Assembly)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCG)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepCGJacobi)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 
 // Console output plus the growth exponents between consecutive sizes of each benchmark.
 class GrowthReporter : public benchmark::ConsoleReporter {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/physics/nested_dissection.hpp"
 #include "loom/physics/strain_limiting.hpp"
 
 namespace loom::physics {
@@ -103,7 +104,7 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   t0 = Clock::now();
   Eigen::VectorXd dv;
   if (params_.linear_solver == LinearSolver::Cholesky)
-    solve_direct(in, rhs, dv, rep);
+    solve_direct(state, in, rhs, dv, rep);
   else
     solve_cg(in, rhs, dv, rep);
   for (int i = 0; i < n; ++i)
@@ -134,27 +135,65 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   return rep;
 }
 
-void Integrator::solve_direct(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
-                              StepReport& rep) {
+void Integrator::solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
+                              Eigen::VectorXd& dv, StepReport& rep) {
   const Eigen::SparseMatrix<double>& A = matrix_.matrix();
+  const bool nd = params_.ordering == FillOrdering::NestedDissection;
   if (analysed_builds_ != matrix_.pattern_builds()) {
-    ldlt_.analyzePattern(A);
+    if (nd) {
+      // P A Pᵀ has a fixed pattern too: record which slot of A each of its values comes from
+      const std::vector<int> order = nested_dissection_order(state, params_.dissection_leaf_size);
+      nd_perm_.resize(A.rows());
+      for (std::size_t k = 0; k < order.size(); ++k)
+        for (int c = 0; c < 3; ++c) nd_perm_.indices()[3 * order[k] + c] = static_cast<int>(3 * k + c);
+      Eigen::SparseMatrix<double> slots = A;
+      for (Eigen::Index k = 0; k < slots.nonZeros(); ++k) slots.valuePtr()[k] = static_cast<double>(k);
+      nd_matrix_ = slots.twistedBy(nd_perm_);
+      nd_matrix_.makeCompressed();
+      nd_source_slot_.resize(nd_matrix_.nonZeros());
+      for (Eigen::Index k = 0; k < nd_matrix_.nonZeros(); ++k)
+        nd_source_slot_[k] = static_cast<int>(nd_matrix_.valuePtr()[k]);
+      ldlt_nd_.analyzePattern(nd_matrix_);
+    } else {
+      ldlt_.analyzePattern(A);
+    }
     analysed_builds_ = matrix_.pattern_builds();
   }
-  ldlt_.factorize(A);
+  Eigen::VectorXd D;
+  bool ok = false;
+  if (nd) {
+    for (std::size_t k = 0; k < nd_source_slot_.size(); ++k) nd_matrix_.valuePtr()[k] = A.valuePtr()[nd_source_slot_[k]];
+    ldlt_nd_.factorize(nd_matrix_);
+    ok = ldlt_nd_.info() == Eigen::Success;
+    D = ldlt_nd_.vectorD();
+  } else {
+    ldlt_.factorize(A);
+    ok = ldlt_.info() == Eigen::Success;
+    D = ldlt_.vectorD();
+  }
   // A singular or indefinite system: a (near-)zero or negative pivot; name its vertex.
-  const Eigen::VectorXd& D = ldlt_.vectorD();
   Eigen::Index worst = 0;
   const double dmax = D.cwiseAbs().maxCoeff();
   D.minCoeff(&worst);
-  if (ldlt_.info() != Eigen::Success || !(D[worst] > params_.singular_pivot_ratio * dmax)) {
-    const int dof = ldlt_.permutationPinv().indices()[worst];
+  if (!ok || !(D[worst] > params_.singular_pivot_ratio * dmax)) {
+    int dof = 0;
+    if (nd) {
+      const auto& pinv = ldlt_nd_.permutationPinv().indices();  // empty for the natural order
+      const int permuted = pinv.size() > 0 ? pinv[worst] : static_cast<int>(worst);
+      for (int k = 0; k < nd_perm_.size(); ++k)
+        if (nd_perm_.indices()[k] == permuted) dof = k;
+    } else {
+      dof = ldlt_.permutationPinv().indices()[worst];
+    }
     throw SolverError(at_step(in.step_index) + "singular system matrix: pivot " + num(D[worst]) +
                       " (largest " + num(dmax) + ") at vertex " + std::to_string(dof / 3) +
                       " coordinate " + std::to_string(dof % 3) +
                       " (zero mass and no stiffness, or a NaN in the matrix)");
   }
-  dv = ldlt_.solve(rhs);
+  if (nd)
+    dv = nd_perm_.transpose() * ldlt_nd_.solve(nd_perm_ * rhs);
+  else
+    dv = ldlt_.solve(rhs);
   rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
 }
 
@@ -166,18 +205,33 @@ void Integrator::solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eige
       throw SolverError(at_step(in.step_index) + "singular system matrix: diagonal " +
                         num(A.coeff(k, k)) + " at vertex " + std::to_string(k / 3) +
                         " coordinate " + std::to_string(k % 3));
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                           Eigen::DiagonalPreconditioner<double>>
-      cg;
-  cg.setTolerance(params_.cg_tolerance);
-  cg.setMaxIterations(params_.cg_max_iterations);
-  cg.compute(A);
-  dv = cg.solve(rhs);
-  rep.linear_iterations = static_cast<int>(cg.iterations());
-  rep.linear_residual = cg.error();
-  if (cg.info() != Eigen::Success)
+  const bool warm = params_.cg_warm_start && last_dv_.size() == rhs.size();
+  auto run = [&](auto& cg) {
+    cg.setTolerance(params_.cg_tolerance);
+    cg.setMaxIterations(params_.cg_max_iterations);
+    cg.compute(A);
+    dv = warm ? Eigen::VectorXd(cg.solveWithGuess(rhs, last_dv_)) : Eigen::VectorXd(cg.solve(rhs));
+    rep.linear_iterations = static_cast<int>(cg.iterations());
+    rep.linear_residual = cg.error();
+    return cg.info();
+  };
+  Eigen::ComputationInfo info;
+  if (params_.cg_preconditioner == CgPreconditioner::IncompleteCholesky) {
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>
+        cg;
+    info = run(cg);
+  } else {
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             Eigen::DiagonalPreconditioner<double>>
+        cg;
+    info = run(cg);
+  }
+  if (info == Eigen::Success) last_dv_ = dv;
+  else last_dv_.resize(0);
+  if (info != Eigen::Success)
     throw SolverError(at_step(in.step_index) + "CG did not converge: relative residual " +
-                      num(cg.error()) + " after " + std::to_string(cg.iterations()) +
+                      num(rep.linear_residual) + " after " + std::to_string(rep.linear_iterations) +
                       " iterations");
 }
 

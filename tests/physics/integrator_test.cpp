@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/integrator.hpp"
+#include "loom/physics/nested_dissection.hpp"
 #include "loom/physics/strain_limiting.hpp"
 #include "sheet_support.hpp"
 #include "test_support.hpp"
@@ -193,4 +195,37 @@ TEST(Integrator, StrainLimitedStepEndsWithinTheLimits) {
   const Eigen::Vector2d range = principal_stretch_range(s);
   EXPECT_LE(range[1], m.strain_limits.max + 1e-4);
   EXPECT_GE(range[0], m.strain_limits.min - 1e-4);
+}
+
+TEST(Integrator, NestedDissectionAndAmdOrderingsGiveTheSameStep) {
+  State a = loom::test::sheet_state(9, 7, 1.0, 0.8, soft_material());
+  a.pinned[0] = 1;
+  std::mt19937_64 rng(loom::test::test_seed(8));
+  loom::test::jiggle(a, rng, 0.03);
+  State b = a;
+  IntegratorParams amd;
+  amd.ordering = FillOrdering::Amd;
+  IntegratorParams nd;
+  nd.ordering = FillOrdering::NestedDissection;
+  nd.dissection_leaf_size = 8;
+  Integrator ia(amd), ib(nd);
+  StepInputs in;
+  in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
+  for (int k = 0; k < 5; ++k) {
+    ia.step(a, in);
+    ib.step(b, in);
+  }
+  EXPECT_GT((a.x - loom::test::sheet_state(9, 7, 1.0, 0.8).x).norm(), 1e-3);
+  EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm());
+  EXPECT_LT((a.v - b.v).norm(), 1e-8 * std::max(1.0, a.v.norm()));
+}
+
+TEST(Integrator, NestedDissectionOrderIsAPermutation) {
+  for (int leaf : {1, 5, 64}) {
+    State s = loom::test::sheet_state(11, 6);
+    std::vector<int> order = nested_dissection_order(s, leaf);
+    ASSERT_EQ(static_cast<int>(order.size()), s.num_vertices());
+    std::sort(order.begin(), order.end());
+    for (int i = 0; i < s.num_vertices(); ++i) EXPECT_EQ(order[i], i);
+  }
 }

@@ -49,15 +49,21 @@ class Integrator {
   const SystemMatrix& system() const { return matrix_; }
 
  private:
-  void solve_direct(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
-                    StepReport& rep);
+  void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
+                    Eigen::VectorXd& dv, StepReport& rep);
   void solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
 
   IntegratorParams params_;
   ConstraintSolverParams solver_;
   SystemMatrix matrix_;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;  // AMD ordering
+  // nested dissection: the permuted matrix P A Pᵀ, factored in natural order
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt_nd_;
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> nd_perm_;  // original dof -> permuted
+  Eigen::SparseMatrix<double> nd_matrix_;
+  std::vector<int> nd_source_slot_;  // value slot of A that each value of P A Pᵀ copies
   long analysed_builds_ = -1;  // matrix_.pattern_builds() at the last symbolic analysis
+  Eigen::VectorXd last_dv_;    // previous step's Δv (CG warm start)
 };
 
 }  // namespace loom::physics

@@ -25,10 +25,16 @@ struct Material {
 
 // The linear solve of the implicit step.
 enum class LinearSolver { Cholesky, ConjugateGradient };
+enum class CgPreconditioner { Diagonal, IncompleteCholesky };
+enum class FillOrdering { NestedDissection, Amd };
 struct IntegratorParams {
   LinearSolver linear_solver = LinearSolver::Cholesky;
+  FillOrdering ordering = FillOrdering::NestedDissection;  // of the Cholesky factorisation
+  int dissection_leaf_size = 64;   // vertices per nested-dissection leaf
   double cg_tolerance = 1e-8;      // relative residual
   int cg_max_iterations = 1000;
+  CgPreconditioner cg_preconditioner = CgPreconditioner::IncompleteCholesky;
+  bool cg_warm_start = true;       // start CG from the previous step's Δv
   double handle_stiffness = 1e4;   // N/m, springs to scripted targets
   // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
   double singular_pivot_ratio = 1e-14;
@@ -83,8 +89,17 @@ void visit(V& v, IntegratorParams& p) {
   v.choice("linear_solver", p.linear_solver,
            {{"cholesky", LinearSolver::Cholesky}, {"cg", LinearSolver::ConjugateGradient}},
            "sparse direct or preconditioned CG");
+  v.choice("ordering", p.ordering,
+           {{"nested_dissection", FillOrdering::NestedDissection}, {"amd", FillOrdering::Amd}},
+           "fill-reducing ordering of the Cholesky factorisation");
+  v.field("dissection_leaf_size", p.dissection_leaf_size, core::Range::at_least(1), "",
+          "vertices per nested-dissection leaf");
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
+  v.choice("cg_preconditioner", p.cg_preconditioner,
+           {{"incomplete_cholesky", CgPreconditioner::IncompleteCholesky}, {"diagonal", CgPreconditioner::Diagonal}},
+           "CG preconditioner");
+  v.field("cg_warm_start", p.cg_warm_start, "start CG from the previous step's velocity change");
   v.field("handle_stiffness", p.handle_stiffness, core::Range::positive(), "N/m", "soft handle springs");
   v.field("singular_pivot_ratio", p.singular_pivot_ratio, core::Range::positive(), "",
           "smallest/largest LDLT pivot below which the system is singular");

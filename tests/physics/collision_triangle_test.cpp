@@ -7,6 +7,9 @@
 #include <iostream>
 #include <random>
 
+#include <Eigen/Geometry>
+#include <gmpxx.h>
+
 #include "loom/core/errors.hpp"
 #include "loom/physics/collision/predicates.hpp"
 #include "loom/physics/collision/triangle_intersection.hpp"
@@ -132,6 +135,73 @@ TEST(CollisionTriangles, InvariantUnderRelabellingAndExactScaling) {
   }
   EXPECT_GT(hits, total / 10);
   EXPECT_LT(hits, total - total / 10);
+}
+
+namespace {
+
+// Independent reference: the separating-axis theorem in exact rationals. Two non-degenerate
+// closed triangles are disjoint iff their projections on one of the axes n1, n2, e_i x f_j,
+// n1 x e_i, n2 x f_j (the last two cover the coplanar case) are strictly separated.
+using Q3 = std::array<mpq_class, 3>;
+Q3 q3(const Vector3d& v) { return {mpq_class(v.x()), mpq_class(v.y()), mpq_class(v.z())}; }
+Q3 sub(const Q3& a, const Q3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Q3 cross(const Q3& a, const Q3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+mpq_class dot(const Q3& a, const Q3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+bool is_zero(const Q3& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; }
+
+bool sat_intersect(const Tri& s, const Tri& t) {
+  const std::array<Q3, 3> P = {q3(s[0]), q3(s[1]), q3(s[2])}, R = {q3(t[0]), q3(t[1]), q3(t[2])};
+  std::array<Q3, 3> e, f;
+  for (int k = 0; k < 3; ++k) e[k] = sub(P[(k + 1) % 3], P[k]), f[k] = sub(R[(k + 1) % 3], R[k]);
+  const Q3 n1 = cross(e[0], e[1]), n2 = cross(f[0], f[1]);
+  std::vector<Q3> axes = {n1, n2};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) axes.push_back(cross(e[i], f[j]));
+    axes.push_back(cross(n1, e[i]));
+    axes.push_back(cross(n2, f[i]));
+  }
+  for (const Q3& a : axes) {
+    if (is_zero(a)) continue;
+    mpq_class lo1 = dot(a, P[0]), hi1 = lo1, lo2 = dot(a, R[0]), hi2 = lo2;
+    for (int k = 1; k < 3; ++k) {
+      const mpq_class x = dot(a, P[k]), y = dot(a, R[k]);
+      if (x < lo1) lo1 = x;
+      if (x > hi1) hi1 = x;
+      if (y < lo2) lo2 = y;
+      if (y > hi2) hi2 = y;
+    }
+    if (hi1 < lo2 || hi2 < lo1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(CollisionTriangles, AgreesWithExactSeparatingAxes) {
+  const auto seed = loom::test::test_seed(23);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> c(-2, 2);
+  std::uniform_real_distribution<double> r(-1, 1);
+  long compared = 0, hits = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Tri s, t;
+    const bool integer = trial % 4 != 0;  // integer grids: coplanar, touching, shared vertices
+    const bool flat = trial % 3 == 0;
+    for (auto* tri : {&s, &t})
+      for (auto& p : *tri)
+        p = integer ? Vector3d(c(rng), c(rng), flat ? 0 : c(rng)) : Vector3d(r(rng), r(rng), flat ? 0 : r(rng));
+    if (((s[1] - s[0]).cross(s[2] - s[0])).squaredNorm() == 0 || ((t[1] - t[0]).cross(t[2] - t[0])).squaredNorm() == 0)
+      continue;  // the reference needs proper triangles
+    const bool expected = sat_intersect(s, t);
+    ASSERT_EQ(col::triangles_intersect(s, t), expected) << "trial " << trial << " seed " << seed;
+    ++compared, hits += expected;
+  }
+  EXPECT_GT(compared, 2000);
+  EXPECT_GT(hits, compared / 10);
+  EXPECT_LT(hits, compared - compared / 10);
 }
 
 namespace {

@@ -73,7 +73,7 @@ std::string make_run(int count, int n = 8) {
 bool is_background(const std::uint8_t* p) { return p[0] > 250 && p[1] > 250 && p[2] > 250; }
 
 struct Census {
-  long cloth_red = 0, cloth_blue = 0, grey = 0;
+  long cloth_red = 0, cloth_blue = 0, grey = 0, coloured = 0;
   int xmin = 1 << 30, xmax = -1;
 };
 // Counts pixels of the 3D view (left of the legend, below the label).
@@ -87,7 +87,7 @@ Census census(const Image& img, int view_width) {
       if (spread < 12) ++c.grey;
       else if (p[0] > p[2] + 30) ++c.cloth_red;
       else if (p[2] > p[0] + 30) ++c.cloth_blue;
-      if (spread >= 12) c.xmin = std::min(c.xmin, x), c.xmax = std::max(c.xmax, x);
+      if (spread >= 12) c.xmin = std::min(c.xmin, x), c.xmax = std::max(c.xmax, x), ++c.coloured;
     }
   return c;
 }
@@ -158,6 +158,19 @@ TEST(RenderRun, SequenceDoesNotJumpAndMovingClothMovesOnScreen) {
   EXPECT_GT(cb.xmin, ca.xmin + 20);
 }
 
+TEST(RenderRun, FittingOnTheClothAloneIgnoresAHugeObstacle) {
+  const std::string dir = make_run(2);
+  // A floor 100 m wide under the sheet: framed on everything, the sheet shrinks to a few pixels.
+  loom::test::write_text(dir + "/frames", "obstacle_1_00000.obj", box_obj(-50, -50, -1, 50, 50, -0.9));
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage").exit_code, 0);
+  const Census all = census(read_png(dir + "/render/00000.png"), 660);
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage --fit cloth").exit_code, 0);
+  const Census cloth = census(read_png(dir + "/render/00000.png"), 660);
+  EXPECT_GT(cloth.xmax - cloth.xmin, 300);  // the sheet fills the view
+  EXPECT_GT(cloth.coloured, 20 * all.coloured);
+  EXPECT_GT(all.coloured, 0);  // still visible, just small
+}
+
 TEST(RenderRun, ColourScaleDecidesBlueOrRed) {
   const std::string dir = make_run(2, 4);  // triangles of 0.1 m legs: sqrt(2A) = 0.1 m
   ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage --size-range 0.01,0.1").exit_code, 0);
@@ -204,6 +217,7 @@ TEST(RenderRun, ErrorsAreClearAndNeverCrash) {
   expect_error("render " + dir + " --view 0,0,0", "must not be zero");
   expect_error("render " + dir + " --view 1,2", "expected x,y,z");
   expect_error("render " + dir + " --colour red", "unknown option");
+  expect_error("render " + dir + " --fit floor", "--fit: expected 'cloth' or 'all'");
   // A malformed frame names its file and line; nothing is half-written for it.
   loom::test::write_text(dir + "/frames", "00002.obj", "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
   expect_error("render " + dir + " --frames 2", "00002.obj:3");

@@ -80,7 +80,7 @@ const std::vector<Command>& commands() {
        "mesh quality in material, world and metric space", cmd_quality},
       {"fuzz", "loom fuzz [--mesh sheet|hole|holes|two-components|M.obj] --ops N --seed S",
        "random splits, flips and collapses under the invariant checker (exit 0 clean, 1 violation)", cmd_fuzz},
-      {"render", "loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] [--size-range MIN,MAX] [--no-montage] [--no-plots]",
+      {"render", "loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] [--size-range MIN,MAX] [--fit cloth|all] [--no-montage] [--no-plots]",
        "render frames of a run to RUN_DIR/render/NNNNN.png, a montage and telemetry plots (headless)", cmd_render},
       {"ccd", "loom ccd DIR... [--tolerance T] [--max-boxes N] [--exact-only] [--list]",
        "run the CCD benchmark queries; exit 1 on any false negative", cmd_ccd},

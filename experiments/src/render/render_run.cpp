@@ -45,7 +45,7 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
   // Load everything first so a malformed frame fails before any image is written.
   std::vector<FrameGeometry> geometry;
   for (int f : r.frames) geometry.push_back(load_frame(index, f));
-  const Bounds framing = run_bounds(index);
+  const Bounds framing = run_bounds(index, opt.fit_cloth_only);
   const RunHints hints = read_run_hints(run_dir);
 
   RenderParams p = opt.params;

@@ -123,10 +123,11 @@ Bounds scan_obj_bounds(const std::string& path) {
   return b;
 }
 
-Bounds run_bounds(const RunIndex& index) {
+Bounds run_bounds(const RunIndex& index, bool cloth_only) {
   Bounds b;
   for (int f : index.frames) {
     b.add(scan_obj_bounds(cloth_frame_path(index.dir, f)));
+    if (cloth_only) continue;
     for (const auto& p : obstacle_frame_paths(index, f)) b.add(scan_obj_bounds(p));
   }
   return b;

@@ -20,6 +20,7 @@ struct RenderRunOptions {
   int tile_width = 0;           // montage tile size; 0: half the frame size
   int tile_height = 0;
   bool montage = true;
+  bool fit_cloth_only = false;  // frame the camera on the cloth alone (large floors, tables)
   std::optional<std::pair<double, double>> size_range;  // colour scale override, m
   // Called with (0, total) once the frames are chosen, then after each image (frames, then the
   // montage tiles) with (done, total); may be empty.

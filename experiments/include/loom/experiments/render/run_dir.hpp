@@ -37,8 +37,8 @@ FrameGeometry load_frame(const RunIndex& index, int frame);
 // Bounds of the `v` lines of an OBJ file (a light scan used to frame a whole sequence).
 // Throws loom::ParseError for an unreadable file or a malformed vertex line.
 Bounds scan_obj_bounds(const std::string& path);
-// Bounds over the cloth and obstacles of every frame of the run.
-Bounds run_bounds(const RunIndex& index);
+// Bounds over the cloth (and, unless `cloth_only`, the obstacles) of every frame of the run.
+Bounds run_bounds(const RunIndex& index, bool cloth_only = false);
 
 // `count` frames spread evenly over `all` (first and last included); all of them when fewer.
 std::vector<int> spread_frames(const std::vector<int>& all, int count);

@@ -63,7 +63,9 @@ TEST(RenderColour, SmallerTrianglesAreRedderLargerBluer) {
     const Colour c = triangle_colour(size, 1.0, s);
     EXPECT_LE(c.r, prev.r + 1e-12) << size;
     EXPECT_GE(c.b, prev.b - 1e-12) << size;
-    if (size > s.size_min && size < s.size_max) EXPECT_LT(c.r - c.b, prev.r - prev.b) << size;  // strictly
+    if (size > s.size_min && size < s.size_max) {
+      EXPECT_LT(c.r - c.b, prev.r - prev.b) << size;  // strictly
+    }
     prev = c;
   }
   EXPECT_GT(prev.b, 0.9);  // beyond size_max: blue

@@ -77,22 +77,24 @@ FuzzResult run_fuzz(core::ClothMesh& cm, const FuzzOptions& opt) {
     if (faces < opt.shrink_limit * initial_faces && kind == 2) kind = 0;
     core::EdgeId e = random_edge();
     std::string what;
-    bool done = false;
+    OpStatus status;
     if (kind == 0) {
       what = "split";
-      done = ops.split(e).status == OpStatus::Done;
-      r.splits += done;
+      status = ops.split(e).status;
     } else if (kind == 1) {
       what = "flip";
-      done = ops.flip(e) == OpStatus::Done;
-      r.flips += done;
+      status = ops.flip(e);
     } else {
       what = "collapse";
       std::uniform_int_distribution<int> side(0, 1);
-      done = ops.collapse(m.halfedge(e, side(rng))).status == OpStatus::Done;
-      r.collapses += done;
+      status = ops.collapse(m.halfedge(e, side(rng))).status;
     }
-    if (!done) ++r.refused;
+    const bool done = status == OpStatus::Done;
+    (kind == 0 ? r.splits : kind == 1 ? r.flips : r.collapses) += done;
+    if (!done) {
+      ++r.refused;
+      ++r.refused_by[what + ":" + to_string(status)];
+    }
     // Checked after every operation, refused ones included (a refusal must not change the mesh).
     r.after = core::check_invariants(cm, &ref);
     if (!r.after.ok()) {

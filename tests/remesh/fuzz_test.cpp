@@ -25,6 +25,10 @@ TEST(Fuzz, EveryMeshStaysValid) {
     EXPECT_GT(r.splits, 100) << name;
     EXPECT_GT(r.flips, 100) << name;
     EXPECT_GT(r.collapses, 100) << name;
+    long tallied = 0;
+    for (const auto& [why, n] : r.refused_by) tallied += n;
+    EXPECT_EQ(tallied, r.refused);
+    EXPECT_EQ(r.splits + r.flips + r.collapses + r.refused, opt.ops);
     EXPECT_EQ(r.after.euler_characteristic, r.before.euler_characteristic);
     EXPECT_EQ(r.after.boundary_loops, r.before.boundary_loops);
     EXPECT_EQ(r.after.components, r.before.components);

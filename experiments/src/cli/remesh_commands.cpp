@@ -80,6 +80,8 @@ int cmd_fuzz(const std::vector<std::string>& argv, std::ostream& out, std::ostre
                   {"boundary_loops", {r.before.boundary_loops, r.after.boundary_loops}},
                   {"material_area", {r.before.material_area, r.after.material_area}},
                   {"faces", mesh.num_faces()}};
+  j["refused_by"] = core::json::object();
+  for (const auto& [why, n] : r.refused_by) j["refused_by"][why] = n;
   if (!r.ok) {
     err << "loom fuzz: violation with seed " << opt.seed << " at operation " << r.op_index << " (" << r.op
         << ") on mesh " << name << ":\n"

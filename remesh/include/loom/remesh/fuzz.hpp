@@ -2,6 +2,7 @@
 // Randomised operation sequences with the invariant checker after every operation
 // (`loom fuzz`, and the randomized tests). CGAL-free header.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ struct FuzzResult {
   std::string op;              // "split", "flip" or "collapse" (with the edge)
   std::vector<core::Violation> violations;
   long splits = 0, flips = 0, collapses = 0, refused = 0;
+  std::map<std::string, long> refused_by;  // "collapse:low_aspect" -> count (ordered map)
   core::InvariantReport before, after;  // invariant reports of the first and last mesh
 };
 

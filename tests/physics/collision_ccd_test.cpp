@@ -31,7 +31,7 @@ col::CcdResult ee_static_a(const Vector3d& b00, const Vector3d& b10, const Vecto
 constexpr double kToiSlack = 1e-5;  // how far below the true contact time the bound may be
 // When the contact set is a curve (parallel edges, a degenerate face), the refinement budget
 // (CcdParams::toi_boxes) runs out before the bound is that tight; it stays a lower bound.
-constexpr double kDegenerateToiSlack = 1e-3;
+constexpr double kDegenerateToiSlack = 1e-4;
 
 }  // namespace
 
@@ -261,6 +261,12 @@ TEST(CollisionCcd, BadInputsThrowClearErrors) {
   EXPECT_THROW(vf_static_face(o, o, bad), loom::ConfigError);
   bad = {};
   bad.max_depth = 51;
+  EXPECT_THROW(vf_static_face(o, o, bad), loom::ConfigError);
+  bad = {};
+  bad.toi_time_bias = 0;
+  EXPECT_THROW(vf_static_face(o, o, bad), loom::ConfigError);
+  bad = {};
+  bad.max_boxes = 0;
   EXPECT_THROW(vf_static_face(o, o, bad), loom::ConfigError);
   Eigen::MatrixXd x0 = Eigen::MatrixXd::Zero(3, 3);
   try {

@@ -329,7 +329,8 @@ enum class Verdict { Excluded, Accepted, Split };
 // Classifies a box: excluded, accepted as a contact (image narrower than the tolerance, or no
 // parameter left to split), or to be split (`split` is the parameter along which the corner
 // images move most).
-Verdict classify(Polynomial& poly, const Box& b, const CcdParams& params, CcdResult& stats, int& split) {
+Verdict classify(Polynomial& poly, const Box& b, const CcdParams& params, CcdResult& stats, int& split,
+                 double time_weight) {
   double values[3][8];
   if (excluded(poly, b, params, values, stats)) return Verdict::Excluded;
   double width = 0;
@@ -346,6 +347,7 @@ Verdict classify(Polynomial& poly, const Box& b, const CcdParams& params, CcdRes
     for (int i = 0; i < 8; ++i)
       if (!((i >> d) & 1))
         for (int c = 0; c < 3; ++c) change = std::fmax(change, std::fabs(values[c][i | (1 << d)] - values[c][i]));
+    if (d == 0) change *= time_weight;
     if (change > best) best = change, split = d;
   }
   return width < params.tolerance || split < 0 ? Verdict::Accepted : Verdict::Split;
@@ -379,8 +381,9 @@ void set_contact(const Box& b, Kind kind, CcdResult& r) {
 
 CcdResult solve(const Pair& q, const CcdParams& params) {
   if (!(params.tolerance > 0) || params.max_depth < 1 || params.max_depth > 50 || params.max_boxes < 1 ||
-      params.toi_boxes < 0)
-    throw ConfigError("ccd", "tolerance must be > 0, max_depth in [1, 50], max_boxes >= 1, toi_boxes >= 0");
+      params.toi_boxes < 0 || !(params.toi_time_bias > 0))
+    throw ConfigError("ccd", "tolerance must be > 0, max_depth in [1, 50], max_boxes >= 1, toi_boxes >= 0, "
+                             "toi_time_bias > 0");
   for (int k = 0; k < 4; ++k)
     for (int s = 0; s < 2; ++s)
       for (int c = 0; c < 3; ++c)
@@ -406,7 +409,7 @@ CcdResult solve(const Pair& q, const CcdParams& params) {
       for (const Box& o : stack) result.toi = std::fmin(result.toi, o.lo[0]);
       return result;
     }
-    switch (classify(poly, b, params, result, split)) {
+    switch (classify(poly, b, params, result, split, 1.0)) {
       case Verdict::Excluded: break;
       case Verdict::Accepted:
         found = true;
@@ -433,7 +436,7 @@ CcdResult solve(const Pair& q, const CcdParams& params) {
     const Box b = queue.top();
     queue.pop();
     ++result.boxes;
-    switch (classify(poly, b, params, result, split)) {
+    switch (classify(poly, b, params, result, split, params.toi_time_bias)) {
       case Verdict::Excluded: break;
       case Verdict::Accepted: set_contact(b, q.kind, result); break;
       case Verdict::Split:

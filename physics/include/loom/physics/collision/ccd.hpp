@@ -28,6 +28,7 @@ struct CcdParams {
   int max_depth = 50;        // bisections per parameter (t, u, v); at most 50 keeps corners exact doubles
   int max_boxes = 1000000;   // boxes examined before giving up with a (conservative) contact
   int toi_boxes = 20000;     // further boxes spent tightening the time of impact of a contact
+  double toi_time_bias = 16; // while tightening the time of impact, weight of t when choosing the split
   bool exact_only = false;   // skip the floating-point filter (every sign from GMP); for testing
 };
 
@@ -37,6 +38,7 @@ void visit(V& v, CcdParams& p) {
   v.field("max_depth", p.max_depth, core::Range::closed(1, 50), "", "CCD bisections per parameter");
   v.field("max_boxes", p.max_boxes, core::Range::at_least(1), "", "CCD boxes before a conservative contact");
   v.field("toi_boxes", p.toi_boxes, core::Range::at_least(0), "", "CCD boxes spent tightening the time of impact");
+  v.field("toi_time_bias", p.toi_time_bias, core::Range::positive(), "", "CCD preference for time splits while tightening the time of impact");
   v.field("exact_only", p.exact_only, "CCD without the floating-point filter (testing)");
 }
 

@@ -277,3 +277,19 @@ TEST(CollisionCcd, BadInputsThrowClearErrors) {
   }
   EXPECT_THROW(col::vertex_face_ccd(x0, Eigen::MatrixXd::Zero(4, 3), 0, {0, 1, 2}), loom::Error);
 }
+
+TEST(CollisionCcd, ParamsReadStrictlyFromJson) {
+  col::CcdParams p;
+  loom::core::read_params(loom::core::json::parse(R"({"tolerance": 1e-8, "toi_boxes": 5})"), p, "collision.ccd");
+  EXPECT_EQ(p.tolerance, 1e-8);
+  EXPECT_EQ(p.toi_boxes, 5);
+  EXPECT_EQ(loom::core::params_to_json(p)["max_depth"], 50);
+  try {
+    loom::core::read_params(loom::core::json::parse(R"({"tolerence": 1e-8})"), p, "collision.ccd");
+    FAIL() << "misspelt key accepted";
+  } catch (const loom::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("collision.ccd"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loom::core::read_params(loom::core::json::parse(R"({"max_depth": 60})"), p, "collision.ccd"),
+               loom::ConfigError);
+}

@@ -1,6 +1,7 @@
 // Google Benchmark: force + Hessian assembly and one full implicit step (METHOD.md §4) on
 // hanging sheets of about 1k, 10k and 100k vertices, with the growth exponent of the time per
-// call between sizes (log(t2/t1) / log(n2/n1); 1 = linear) printed after the table.
+// call (CPU time: the machine is shared) between sizes, log(t2/t1) / log(n2/n1) (1 = linear),
+// printed after the table.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -103,12 +104,12 @@ class GrowthReporter : public benchmark::ConsoleReporter {
       std::string name = r.benchmark_name();
       std::string family = name.substr(0, name.find('/'));
       auto v = r.counters.find("vertices");
-      if (v != r.counters.end()) points_[family].push_back({v->second.value, r.GetAdjustedRealTime()});
+      if (v != r.counters.end()) points_[family].push_back({v->second.value, r.GetAdjustedCPUTime()});
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\ngrowth exponents log(t2/t1)/log(n2/n1) (1 = linear):\n");
+    std::printf("\ngrowth exponents of CPU time, log(t2/t1)/log(n2/n1) (1 = linear):\n");
     for (const auto& [family, pts] : points_)
       for (std::size_t k = 1; k < pts.size(); ++k)
         std::printf("  %-18s %7.0f -> %7.0f vertices: %.3f\n", family.c_str(), pts[k - 1].first, pts[k].first,

@@ -67,8 +67,9 @@ const std::vector<Command>& commands() {
        "write a rectangular sheet", cmd_sheet},
       {"primitive", "loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N | --size X,Y,Z]",
        "write an obstacle mesh (closed, outward facing)", cmd_primitive},
-      {"run", "loom run SCENE.json --out DIR [--frames N] [--quiet]",
-       "simulate a scene: DIR/config.json, DIR/frames/NNNNN.obj, DIR/telemetry.jsonl (exit 1 on a solver failure)",
+      {"run", "loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]",
+       "simulate a scene with adaptive remeshing and collisions (--uniform: fixed mesh at size_min): DIR/config.json, "
+       "DIR/frames/NNNNN.obj, obstacle_K_NNNNN.obj, DIR/telemetry.jsonl, DIR/summary.json (exit 1 on a failure)",
        cmd_run},
       {"study", "loom study STUDY.json --out DIR [--jobs J] [--dry-run]",
        "run a study's variants in parallel processes (resumable); writes summary.csv and summary.md", cmd_study},

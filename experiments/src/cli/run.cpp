@@ -1,44 +1,75 @@
-// loom run SCENE.json --out DIR [--frames N]: simulate a scene on its fixed mesh.
+// loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]: the adaptive simulation loop.
 #include <ostream>
 
 #include "loom/core/errors.hpp"
 #include "loom/experiments/cli.hpp"
+#include "loom/experiments/progress.hpp"
 #include "loom/experiments/scene.hpp"
+#include "loom/experiments/sim/collision_stage.hpp"
+#include "loom/experiments/sim/remesh_stage.hpp"
 #include "loom/experiments/sim/run_output.hpp"
 #include "loom/experiments/sim/simulation.hpp"
+#include "loom/experiments/study/run_summary.hpp"
 
 namespace loom::experiments {
 
 int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}});
+  Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}});
   if (args.positional().size() != 1 || !args.has("out"))
-    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--quiet]");
+    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]");
   Scene scene = load_scene(args.positional()[0]);
   const long frames = args.get_int("frames", scene.end_frame);
   if (frames < 0) throw Error("--frames: expected a non-negative frame count, got " + std::to_string(frames));
   scene.end_frame = static_cast<int>(frames);
+  const bool uniform = args.has("uniform");
 
   Simulation sim(scene);
+  CollisionStage collisions(sim.scene());
+  RemeshStage remeshing(sim.scene(), collisions.obstacles(), uniform);
+  collisions.attach(sim);
   RunOutput output(args.get("out"), scene);
-  output.write_frame(sim, sim.snapshot());
+  try {
+    remeshing.initialise(sim);
+  } catch (const SolverError& e) {
+    output.write_failure(sim, e.what());
+    err << "loom run: start-up remeshing failed: " << e.what() << "\n";
+    return 1;
+  }
+  sim.set_frame_hook([&](Simulation& s, int) {
+    remeshing.frame(s, s.time());
+    collisions.count_penetrations(s, s.time());
+    remeshing.measure(s);
+  });
+  FrameTelemetry first = sim.snapshot();
+  collisions.count_penetrations(sim, 0.0);
+  first.extra = sim.telemetry_extra();
+  output.write_frame(sim, first);
+  collisions.obstacles().write_frame(output.dir(), 0, 0.0);
+
   const bool quiet = args.has("quiet");
+  ProgressReporter progress(out, scene.end_frame, "loom run", quiet ? ProgressMode::Plain : ProgressMode::Auto);
   for (int f = 1; f <= scene.end_frame; ++f) {
     FrameTelemetry t;
     try {
       t = sim.advance_frame();
     } catch (const SolverError& e) {
+      progress.finish();
       output.write_failure(sim, e.what());
+      write_run_summary(output.dir());
       err << "loom run: simulation failed: " << e.what() << "\n"
           << "loom run: last good state written to " << output.dir() << "/last_good.obj (frames up to "
           << sim.frame() << " are in " << output.dir() << "/frames)\n";
       return 1;
     }
     output.write_frame(sim, t);
-    if (!quiet)
-      out << "frame " << t.frame << "  t=" << t.time << " s  KE=" << t.kinetic_energy
-          << " J  stretch=[" << t.min_stretch << ", " << t.max_stretch << "]  wall=" << t.wall_s << " s\n";
+    collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
+    if (!quiet) progress.update(f);
   }
-  out << "wrote " << scene.end_frame + 1 << " frames to " << output.dir() << "\n";
+  progress.finish();
+  core::json summary = write_run_summary(output.dir());
+  out << "wrote " << scene.end_frame + 1 << " frames to " << output.dir() << " (vertices mean "
+      << summary["vertices_mean"].get<double>() << ", " << summary["s_per_frame_median"].get<double>()
+      << " s per frame median, penetrations " << summary["penetrations_total"].get<double>() << ")\n";
   return 0;
 }
 

@@ -2,6 +2,7 @@
 #include "loom/experiments/sim/simulation.hpp"
 
 #include <chrono>
+#include <map>
 
 #include "loom/core/errors.hpp"
 #include "loom/core/export.hpp"
@@ -15,7 +16,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Phase names, in the order telemetry lists them.
-const char* const kPhases[] = {"assembly", "linear_solve", "strain_limiting", "remesh"};
+const char* const kPhases[] = {"assembly", "linear_solve", "strain_limiting", "remeshing", "collisions"};
 }  // namespace
 
 core::json FrameTelemetry::to_json() const {
@@ -36,6 +37,8 @@ core::json FrameTelemetry::to_json() const {
                             {"strain_limit_inner", constraint_inner_iterations}};
   j["min_stretch"] = min_stretch;
   j["max_stretch"] = max_stretch;
+  j["dt_halvings"] = dt_halvings;
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   return j;
 }
 
@@ -62,7 +65,10 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
   }
   for (auto& h : handles_) {
     const core::MeshArrays& a = cloths_[h.cloth].arrays;
-    for (int v : h.mesh_vertices) h.rest_positions.push_back(a.x.row(a.index.to_dense[v]).transpose());
+    for (int v : h.mesh_vertices) {
+      h.rest_positions.push_back(a.x.row(a.index.to_dense[v]).transpose());
+      h.rest_u.push_back(a.u.row(a.index.to_dense[v]).transpose());
+    }
   }
 }
 
@@ -74,6 +80,24 @@ void Simulation::resync_from_mesh(int c) {
   const long version = cl.state.topology_version;
   cl.state = physics::build_state(cl.arrays, scene_.cloths[c].material);
   cl.state.topology_version = version + 1;  // never equal to a pattern built before
+  remap_handles(c);
+}
+
+void Simulation::remap_handles(int c) {
+  const core::MeshArrays& a = cloths_[c].arrays;
+  std::map<std::pair<double, double>, int> by_u;
+  for (int i = 0; i < a.num_vertices(); ++i) by_u[{a.u(i, 0), a.u(i, 1)}] = static_cast<int>(a.index.to_mesh[i]);
+  for (auto& h : handles_) {
+    if (h.cloth != c || h.rest_u.empty()) continue;  // rest_u is empty while constructing
+    for (std::size_t k = 0; k < h.rest_u.size(); ++k) {
+      auto it = by_u.find({h.rest_u[k].x(), h.rest_u[k].y()});
+      if (it == by_u.end())
+        throw SolverError("handle vertex at u (" + std::to_string(h.rest_u[k].x()) + ", " +
+                          std::to_string(h.rest_u[k].y()) + ") of cloth " + std::to_string(c) +
+                          " no longer exists after remeshing");
+      h.mesh_vertices[k] = it->second;
+    }
+  }
 }
 
 void Simulation::sync_meshes() {
@@ -83,10 +107,10 @@ void Simulation::sync_meshes() {
   }
 }
 
-physics::StepInputs Simulation::step_inputs(int c, double t_next) const {
+physics::StepInputs Simulation::step_inputs(int c, double t_next, double dt) const {
   const Cloth& cl = cloths_[c];
   physics::StepInputs in;
-  in.dt = scene_.frame_time / scene_.frame_steps;
+  in.dt = dt;
   in.step_index = steps_;
   in.forces.gravity = scene_.gravity;
   in.forces.wind.velocity = scene_.wind.velocity;
@@ -116,18 +140,21 @@ physics::StepInputs Simulation::step_inputs(int c, double t_next) const {
   return in;
 }
 
-FrameTelemetry Simulation::advance_frame() {
-  const auto t_frame = Clock::now();
-  double phase[4] = {0, 0, 0, 0};
-  FrameTelemetry tel;
-  const double dt = scene_.frame_time / scene_.frame_steps;
-  for (int s = 0; s < scene_.frame_steps; ++s) {
-    const double t_next = time_ + dt;
+void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, double* phase) {
+  std::vector<physics::State> saved;
+  for (const auto& cl : cloths_) saved.push_back(cl.state);
+  const double t_next = time_ + dt;
+  try {
     for (int c = 0; c < num_cloths(); ++c) {
       Cloth& cl = cloths_[c];
       physics::StepReport r;
       try {
-        r = cl.integrator->step(cl.state, step_inputs(c, t_next));
+        r = cl.integrator->step(cl.state, step_inputs(c, t_next, dt));
+        if (step_hook_) {
+          const auto t_hook = Clock::now();
+          step_hook_(*this, c, time_, dt);
+          phase[4] += seconds_since(t_hook);
+        }
       } catch (const SolverError& e) {
         throw SolverError("frame " + std::to_string(frame_ + 1) +
                           (num_cloths() > 1 ? ", cloth " + std::to_string(c) : std::string()) + ", " + e.what());
@@ -139,9 +166,25 @@ FrameTelemetry Simulation::advance_frame() {
       tel.constraint_outer_iterations += r.strain_limits.outer_iterations;
       tel.constraint_inner_iterations += r.strain_limits.inner_iterations;
     }
-    time_ = t_next;
-    ++steps_;
+  } catch (const SolverError&) {
+    for (int c = 0; c < num_cloths(); ++c) cloths_[c].state = saved[c];  // the last good state
+    if (halvings_left <= 0) throw;
+    ++tel.dt_halvings;
+    step_all(dt / 2, halvings_left - 1, tel, phase);
+    step_all(dt / 2, halvings_left - 1, tel, phase);
+    return;
   }
+  time_ = t_next;
+  ++steps_;
+}
+
+FrameTelemetry Simulation::advance_frame() {
+  const auto t_frame = Clock::now();
+  double phase[5] = {0, 0, 0, 0, 0};
+  FrameTelemetry tel;
+  extra_ = core::json::object();
+  const double dt = scene_.frame_time / scene_.frame_steps;
+  for (int s = 0; s < scene_.frame_steps; ++s) step_all(dt, scene_.collision.dt_halvings, tel, phase);
   ++frame_;
   const auto t_hook = Clock::now();
   if (hook_) hook_(*this, frame_);
@@ -151,8 +194,10 @@ FrameTelemetry Simulation::advance_frame() {
   snap.linear_iterations = tel.linear_iterations;
   snap.constraint_outer_iterations = tel.constraint_outer_iterations;
   snap.constraint_inner_iterations = tel.constraint_inner_iterations;
+  snap.dt_halvings = tel.dt_halvings;
   snap.phases.clear();
-  for (int k = 0; k < 4; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);
+  for (int k = 0; k < 5; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);
+  snap.extra = extra_;
   snap.wall_s = seconds_since(t_frame);
   return snap;
 }

@@ -31,6 +31,8 @@ struct FrameTelemetry {
   int linear_iterations = 0;   // CG iterations this frame (0 with the direct solver)
   int constraint_outer_iterations = 0, constraint_inner_iterations = 0;  // strain limiting
   double min_stretch = 1, max_stretch = 1;  // principal stretches over all faces
+  int dt_halvings = 0;                      // steps retried with a smaller time step
+  core::json extra = core::json::object();  // keys added by the stages (collisions, remeshing)
   core::json to_json() const;
 };
 
@@ -41,6 +43,9 @@ struct ResolvedHandle {
   Motion motion;
   std::vector<int> mesh_vertices;
   std::vector<Eigen::Vector3d> rest_positions;  // world positions at t = 0
+  // Material coordinates of the handle's vertices: pinned vertices survive remeshing with their
+  // u unchanged, so the handle finds them again after every topology change.
+  std::vector<Eigen::Vector2d> rest_u;
 };
 
 class Simulation {
@@ -53,6 +58,13 @@ class Simulation {
   // that changes a mesh's topology must call resync_from_mesh for that cloth.
   using FrameHook = std::function<void(Simulation&, int frame)>;
   void set_frame_hook(FrameHook hook) { hook_ = std::move(hook); }
+  // Called after cloth c's implicit step from time t over dt (collision response goes here); it
+  // may move state(c).x and .v. Throwing SolverError fails the step: the step is retried with
+  // half the time step (collision.dt_halvings times at most) before the frame fails.
+  using StepHook = std::function<void(Simulation&, int cloth, double t, double dt)>;
+  void set_step_hook(StepHook hook) { step_hook_ = std::move(hook); }
+  // Telemetry keys for the current frame, added by hooks; merged into the frame's telemetry.
+  core::json& telemetry_extra() { return extra_; }
 
   // Runs frame_steps time steps, the hook, and synchronises the meshes. Throws SolverError
   // ("frame F, step N: ..."); the states then hold the last good step.
@@ -83,12 +95,17 @@ class Simulation {
     physics::State state;
     std::unique_ptr<physics::Integrator> integrator;
   };
-  physics::StepInputs step_inputs(int c, double t_next) const;
+  physics::StepInputs step_inputs(int c, double t_next, double dt) const;
+  // One step of every cloth from time_ over dt, retried as two half steps on failure.
+  void step_all(double dt, int halvings_left, FrameTelemetry& tel, double* phase);
+  void remap_handles(int c);
 
   Scene scene_;
   std::vector<Cloth> cloths_;
   std::vector<ResolvedHandle> handles_;
   FrameHook hook_;
+  StepHook step_hook_;
+  core::json extra_ = core::json::object();
   int frame_ = 0;
   double time_ = 0;
   long steps_ = 0;

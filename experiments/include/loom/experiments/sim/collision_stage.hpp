@@ -1,0 +1,32 @@
+#pragma once
+// Collisions in the simulation loop (METHOD.md §4 step 5, §5): after each cloth's implicit step,
+// impact zones make the step collision-free against the obstacles (at their scripted poses) and
+// the cloth itself; a step whose impact zones do not converge fails and is retried with a
+// smaller time step. At each frame end, penetrations (intersecting cloth-obstacle and cloth-cloth
+// face pairs, exact predicates) are counted for telemetry. CGAL-free header.
+#include "loom/experiments/sim/obstacles.hpp"
+#include "loom/experiments/sim/simulation.hpp"
+#include "loom/physics/collision/ccd.hpp"
+
+namespace loom::experiments {
+
+class CollisionStage {
+ public:
+  explicit CollisionStage(const Scene& scene);
+  // Installs the step hook on `sim` and counts into this frame's telemetry (keys `impacts`,
+  // `impact_zone_rounds`, `impact_zone_iterations`).
+  void attach(Simulation& sim);
+  // Counts intersecting face pairs of every cloth against every obstacle at time t and within
+  // each cloth; writes `penetrations` into the telemetry extras and returns it.
+  int count_penetrations(Simulation& sim, double t);
+  const Obstacles& obstacles() const { return obstacles_; }
+
+ private:
+  void step(Simulation& sim, int cloth, double t, double dt);
+  Obstacles obstacles_;
+  physics::CollisionParams params_;
+  physics::ConstraintSolverParams solver_;
+  physics::collision::CcdParams ccd_;
+};
+
+}  // namespace loom::experiments

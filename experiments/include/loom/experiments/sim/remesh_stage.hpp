@@ -1,0 +1,38 @@
+#pragma once
+// Remeshing in the simulation loop (METHOD.md §3, §4 step 6; ARCHITECTURE.md data flow): every
+// frame, each cloth whose remesh.enabled is set is synchronised onto its ClothMesh, its sizing
+// field computed (obstacles enter through mesh obstacle queries at their current pose), remeshed,
+// checked by the invariant checker against its start-up reference, and re-exported to physics
+// (index map, rest data and masses rebuilt). Start-up remeshes the initial mesh to its initial
+// sizing field; the uniform baseline instead refines once to size_min and never remeshes again.
+// Telemetry per frame: splits, flips, collapses, quality (remesh::quality_to_json of cloth 0),
+// invariants_ok. CGAL-free header.
+#include <memory>
+#include <vector>
+
+#include "loom/core/invariants.hpp"
+#include "loom/experiments/sim/obstacles.hpp"
+#include "loom/experiments/sim/simulation.hpp"
+
+namespace loom::experiments {
+
+class RemeshStage {
+ public:
+  // `uniform`: the fixed-mesh baseline at size_min (METHOD.md §8).
+  RemeshStage(const Scene& scene, const Obstacles& obstacles, bool uniform);
+  // Start-up remeshing of every cloth (before frame 0 is written).
+  void initialise(Simulation& sim);
+  // Remeshes every adaptive cloth at time t and records telemetry (called from the frame hook).
+  void frame(Simulation& sim, double t);
+  // Quality and invariants of the current meshes into the telemetry extras (every frame).
+  void measure(Simulation& sim);
+
+ private:
+  void remesh_cloth(Simulation& sim, int c, double t, long counts[3]);
+  const Scene& scene_;
+  const Obstacles& obstacles_;
+  bool uniform_;
+  std::vector<core::InvariantReference> references_;
+};
+
+}  // namespace loom::experiments

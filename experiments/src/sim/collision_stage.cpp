@@ -1,0 +1,59 @@
+#include "loom/experiments/sim/collision_stage.hpp"
+
+#include "loom/core/errors.hpp"
+#include "loom/physics/collision/bvh.hpp"
+#include "loom/physics/collision/triangle_intersection.hpp"
+#include "loom/physics/response/impact_zones.hpp"
+
+namespace loom::experiments {
+
+namespace col = physics::collision;
+
+CollisionStage::CollisionStage(const Scene& scene)
+    : obstacles_(scene), params_(scene.collision), solver_(scene.solver) {}
+
+void CollisionStage::attach(Simulation& sim) {
+  sim.set_step_hook([this](Simulation& s, int c, double t, double dt) { step(s, c, t, dt); });
+}
+
+void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
+  if (!params_.enabled) return;
+  std::vector<physics::response::ObstacleStep> obs;
+  for (int k = 0; k < obstacles_.size(); ++k) {
+    physics::response::ObstacleStep o;
+    o.x0 = obstacles_.positions(k, t);
+    o.x1 = obstacles_.moving(k) ? obstacles_.positions(k, t + dt) : o.x0;
+    o.faces = obstacles_.triangles(k);
+    obs.push_back(std::move(o));
+  }
+  physics::State& state = sim.state(c);
+  physics::response::ImpactZoneReport r = physics::response::resolve_impacts(state, obs, dt, params_, solver_, ccd_);
+  core::json& extra = sim.telemetry_extra();
+  extra["impacts"] = extra.value("impacts", 0) + r.impacts;
+  extra["impact_zone_rounds"] = extra.value("impact_zone_rounds", 0) + r.rounds;
+  extra["impact_zone_iterations"] = extra.value("impact_zone_iterations", 0) + r.solver_iterations;
+  if (!r.converged)
+    throw SolverError("step at t = " + std::to_string(t) + " s: impact zones did not converge in " +
+                      std::to_string(r.rounds) + " rounds (" + std::to_string(r.impacts) + " impacts, worst violation " +
+                      std::to_string(r.worst_violation) + " m)");
+}
+
+int CollisionStage::count_penetrations(Simulation& sim, double t) {
+  int total = 0;
+  for (int c = 0; c < sim.num_cloths(); ++c) {
+    const physics::State& s = sim.state(c);
+    Eigen::MatrixXd x = s.x;
+    Eigen::MatrixXi f = s.faces;
+    col::SweptMesh cm(f, static_cast<int>(x.rows()));
+    total += static_cast<int>(col::self_intersecting_face_pairs(cm, x).size());
+    for (int k = 0; k < obstacles_.size(); ++k) {
+      Eigen::MatrixXd ox = obstacles_.positions(k, t);
+      col::SweptMesh om(Eigen::MatrixXi(obstacles_.triangles(k)), static_cast<int>(ox.rows()));
+      total += static_cast<int>(col::intersecting_face_pairs(cm, x, om, ox).size());
+    }
+  }
+  sim.telemetry_extra()["penetrations"] = total;
+  return total;
+}
+
+}  // namespace loom::experiments

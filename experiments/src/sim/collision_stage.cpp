@@ -39,21 +39,23 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
 }
 
 int CollisionStage::count_penetrations(Simulation& sim, double t) {
-  int total = 0;
+  int total = 0, self = 0;
   for (int c = 0; c < sim.num_cloths(); ++c) {
     const physics::State& s = sim.state(c);
     Eigen::MatrixXd x = s.x;
     Eigen::MatrixXi f = s.faces;
     col::SweptMesh cm(f, static_cast<int>(x.rows()));
-    total += static_cast<int>(col::self_intersecting_face_pairs(cm, x).size());
+    self += static_cast<int>(col::self_intersecting_face_pairs(cm, x).size());
     for (int k = 0; k < obstacles_.size(); ++k) {
       Eigen::MatrixXd ox = obstacles_.positions(k, t);
       col::SweptMesh om(Eigen::MatrixXi(obstacles_.triangles(k)), static_cast<int>(ox.rows()));
       total += static_cast<int>(col::intersecting_face_pairs(cm, x, om, ox).size());
     }
   }
-  sim.telemetry_extra()["penetrations"] = total;
-  return total;
+  sim.telemetry_extra()["penetrations"] = total + self;
+  sim.telemetry_extra()["penetrations_obstacle"] = total;
+  sim.telemetry_extra()["penetrations_self"] = self;
+  return total + self;
 }
 
 }  // namespace loom::experiments

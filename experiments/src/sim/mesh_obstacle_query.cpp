@@ -1,5 +1,6 @@
 #include "loom/experiments/sim/mesh_obstacle_query.hpp"
 
+#include <Eigen/Geometry>
 #include <limits>
 
 #include "loom/physics/collision/proximity.hpp"
@@ -22,14 +23,14 @@ MeshObstacleQuery::MeshObstacleQuery(const core::MatX3& x, const core::MatX3i& f
   bvh_.build(boxes_);
 }
 
-std::optional<Eigen::Vector3d> MeshObstacleQuery::nearest_point(const Eigen::Vector3d& p, double max_distance) const {
+std::optional<MeshObstacleQuery::Nearest> MeshObstacleQuery::nearest(const Eigen::Vector3d& p, double max_distance) const {
   col::Aabb q;
   q.lo = p.array() - max_distance;
   q.hi = p.array() + max_distance;
   col::Bvh probe;
   probe.build({q});
   double best = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
+  Nearest out;
   // Faces in tree order; ties keep the first found, so the answer is reproducible.
   probe.overlaps(bvh_, [&](int, int f) {
     const Eigen::Vector3d a = x_.row(faces_(f, 0)).transpose(), b = x_.row(faces_(f, 1)).transpose(),
@@ -37,9 +38,19 @@ std::optional<Eigen::Vector3d> MeshObstacleQuery::nearest_point(const Eigen::Vec
     const Eigen::Vector3d w = col::closest_point_triangle(p, a, b, c0);  // barycentric weights
     const Eigen::Vector3d c = w[0] * a + w[1] * b + w[2] * c0;
     double d = (c - p).norm();
-    if (d < best) best = d, best_point = c;
+    if (d < best) {
+      best = d;
+      out.point = c;
+      out.normal = (b - a).cross(c0 - a).normalized();
+      out.face = f;
+    }
   });
-  if (best <= max_distance) return best_point;
+  if (best <= max_distance) return out;
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> MeshObstacleQuery::nearest_point(const Eigen::Vector3d& p, double max_distance) const {
+  if (auto n = nearest(p, max_distance)) return n->point;
   return std::nullopt;
 }
 

@@ -22,14 +22,14 @@ void RemeshStage::initialise(Simulation& sim) {
       remesh::remesh_static(sim.mesh(c), p, remesh::uniform_metric(p.sizing.size_min));
       sim.resync_from_mesh(c);
     } else if (p.enabled) {
-      long counts[3] = {0, 0, 0};
+      long counts[4] = {0, 0, 0, 0};
       remesh_cloth(sim, c, 0.0, counts);
     }
   }
   measure(sim);
 }
 
-void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[3]) {
+void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4]) {
   core::ClothMesh& mesh = sim.mesh(c);
   std::vector<std::unique_ptr<MeshObstacleQuery>> queries;
   remesh::SizingContext ctx;
@@ -42,19 +42,52 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[3])
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
+  counts[3] += separate_from_obstacles(mesh, queries);
   sim.resync_from_mesh(c);
+}
+
+// METHOD.md §3, separation after remeshing, for obstacles: a split places its vertex at the
+// midpoint of a chord, which can lie inside a curved obstacle the cloth rests on. Obstacles are
+// closed and outward facing, so the side is known: every vertex closer than
+// projection_thickness to an obstacle's surface (or inside it) moves out along the nearest
+// face's normal to that distance. Returns the number of vertices moved.
+long RemeshStage::separate_from_obstacles(core::ClothMesh& mesh,
+                                          const std::vector<std::unique_ptr<MeshObstacleQuery>>& queries) const {
+  const double delta = scene_.collision.projection_thickness;
+  const double reach = scene_.collision.repulsion_thickness;
+  long moved = 0;
+  for (core::VertexId v : mesh.mesh().vertices()) {
+    if (mesh.pinned(v)) continue;
+    const core::Point3& p = mesh.x(v);
+    Eigen::Vector3d x(p.x(), p.y(), p.z());
+    bool changed = false;
+    for (const auto& q : queries) {
+      auto n = q->nearest(x, reach);
+      if (!n) continue;
+      const double side = (x - n->point).dot(n->normal);
+      if (side >= delta) continue;
+      x = n->point + delta * n->normal;
+      changed = true;
+    }
+    if (!changed) continue;
+    mesh.x(v) = core::Point3(x.x(), x.y(), x.z());
+    mesh.x0(v) = mesh.x(v);
+    ++moved;
+  }
+  return moved;
 }
 
 void RemeshStage::frame(Simulation& sim, double t) {
   if (uniform_) return;
   sim.sync_meshes();
-  long counts[3] = {0, 0, 0};
+  long counts[4] = {0, 0, 0, 0};
   for (int c = 0; c < sim.num_cloths(); ++c)
     if (scene_.cloths[c].remesh.enabled) remesh_cloth(sim, c, t, counts);
   core::json& extra = sim.telemetry_extra();
   extra["splits"] = counts[0];
   extra["flips"] = counts[1];
   extra["collapses"] = counts[2];
+  extra["separation_moves"] = counts[3];
 }
 
 void RemeshStage::measure(Simulation& sim) {

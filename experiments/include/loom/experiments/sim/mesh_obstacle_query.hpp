@@ -17,6 +17,14 @@ class MeshObstacleQuery : public remesh::ObstacleQuery {
   MeshObstacleQuery(const core::MatX3& x, const core::MatX3i& faces);
   std::optional<Eigen::Vector3d> nearest_point(const Eigen::Vector3d& x, double max_distance) const override;
 
+  struct Nearest {
+    Eigen::Vector3d point;   // nearest surface point
+    Eigen::Vector3d normal;  // unit normal of the face holding it (outward for outward meshes)
+    int face = -1;
+  };
+  // The nearest surface point within max_distance with its face; ties keep the first face found.
+  std::optional<Nearest> nearest(const Eigen::Vector3d& x, double max_distance) const;
+
  private:
   core::MatX3 x_;
   core::MatX3i faces_;

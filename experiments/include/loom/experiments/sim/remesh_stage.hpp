@@ -11,8 +11,13 @@
 #include <vector>
 
 #include "loom/core/invariants.hpp"
+#include "loom/experiments/sim/mesh_obstacle_query.hpp"
 #include "loom/experiments/sim/obstacles.hpp"
 #include "loom/experiments/sim/simulation.hpp"
+
+namespace loom::core {
+class ClothMesh;
+}
 
 namespace loom::experiments {
 
@@ -28,7 +33,9 @@ class RemeshStage {
   void measure(Simulation& sim);
 
  private:
-  void remesh_cloth(Simulation& sim, int c, double t, long counts[3]);
+  void remesh_cloth(Simulation& sim, int c, double t, long counts[4]);
+  long separate_from_obstacles(core::ClothMesh& mesh,
+                               const std::vector<std::unique_ptr<MeshObstacleQuery>>& queries) const;
   const Scene& scene_;
   const Obstacles& obstacles_;
   bool uniform_;

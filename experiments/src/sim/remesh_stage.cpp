@@ -42,7 +42,7 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
-  counts[3] += separate_from_obstacles(mesh, queries);
+  if (scene_.collision.enabled) counts[3] += separate_from_obstacles(mesh, queries);
   sim.resync_from_mesh(c);
 }
 

@@ -28,7 +28,7 @@ MeshArrays export_arrays(const ClothMesh& cm) {
     a.x0.row(i) << p0.x(), p0.y(), p0.z();
     a.v.row(i) << vel.x(), vel.y(), vel.z();
     a.u.row(i) << cm.u(v).x(), cm.u(v).y();
-    a.boundary[i] = m.is_border(v, false) ? 1 : 0;
+    a.boundary[i] = m.is_border(v, true) ? 1 : 0;
     a.pinned[i] = cm.pinned(v) ? 1 : 0;
     ++i;
   }

@@ -200,7 +200,7 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
   const double tol = ref->boundary_rel_tolerance * ref->bbox_diagonal;
   std::map<std::pair<double, double>, VertexId> boundary_at;
   for (VertexId v : m.vertices()) {
-    if (!m.is_border(v, false)) continue;
+    if (!m.is_border(v, true)) continue;
     Eigen::Vector2d p = ev(cm.u(v));
     boundary_at[{p.x(), p.y()}] = v;
     double best = INFINITY;

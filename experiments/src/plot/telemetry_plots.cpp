@@ -7,27 +7,6 @@
 
 namespace loom::experiments::plot {
 
-std::vector<core::json> read_telemetry(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ParseError(path, 0, "cannot open file");
-  std::vector<core::json> rows;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    core::json j;
-    try {
-      j = core::json::parse(line);
-    } catch (const std::exception& e) {
-      throw ParseError(path, n, std::string("not valid JSON: ") + e.what());
-    }
-    if (!j.is_object()) throw ParseError(path, n, "expected one JSON object per line, got " + core::json_type_name(j));
-    rows.push_back(std::move(j));
-  }
-  return rows;
-}
-
 namespace {
 bool number_at(const core::json& row, const std::string& key, double& out) {
   auto it = row.find(key);

@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include "loom/physics/collision/bvh.hpp"
+#include "loom/physics/collision/impacts.hpp"
 
 namespace loom::physics::response {
 
@@ -14,83 +14,39 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-// A participant's position on its trajectory: cloth (x0 -> x) or obstacle (o.x0 -> o.x1).
-struct Track {
-  const MatX3* a;
-  const MatX3* b;
-  Vec3 at(int i, double t) const { return (1 - t) * a->row(i).transpose() + t * b->row(i).transpose(); }
-  Vec3 end(int i) const { return b->row(i).transpose(); }
-  Vec3 start(int i) const { return a->row(i).transpose(); }
-};
-
-// Orients n so the separation Σ w x at the start of the step lies on its positive side; when the
-// start separation is zero along n, the separation at the time of impact decides.
-void orient(Vec3& n, const Vec3& sep_start, const Vec3& sep_toi) {
-  double s = n.dot(sep_start);
-  if (s == 0.0) s = n.dot(sep_toi);
-  if (s < 0) n = -n;
-}
-
-// A unit vector normal to `d` (for the degenerate cases where no geometric normal exists).
-Vec3 any_normal(const Vec3& d) {
-  Vec3 a = std::abs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  return d.cross(a).normalized();
-}
-
-struct Participant {
-  const Track* track;
-  int index;    // row in its track
-  int cloth;    // cloth vertex or -1
-};
-
-// Builds the impact of 3 or 4 participants with weights w, normal from the geometry at toi.
-Impact make_impact(const std::array<Participant, 4>& p, const std::array<double, 4>& w, double toi,
-                   const Vec3& geometric_normal, bool self) {
+// Turns a CCD impact into an impact-zone constraint: the normal (the plane normal at the time
+// of impact from the collision module, or the separation direction where that degenerates) is
+// oriented so the separation Σ w x at the start of the step lies on its positive side; the
+// obstacle participants' end-of-step contribution becomes the constant `fixed`.
+// pos(k, t) gives participant k's position at time t of the step.
+template <class Pos>
+Impact make_impact(const collision::Impact& c, const std::array<int, 4>& cloth, const Pos& pos, bool self) {
   Impact im;
-  im.toi = toi;
+  im.toi = c.toi;
   im.self = self;
   Vec3 sep0 = Vec3::Zero(), sept = Vec3::Zero();
   for (int k = 0; k < 4; ++k) {
-    sep0 += w[k] * p[k].track->start(p[k].index);
-    sept += w[k] * p[k].track->at(p[k].index, toi);
+    sep0 += c.weights[k] * pos(k, 0.0);
+    sept += c.weights[k] * pos(k, c.toi);
   }
-  Vec3 n = geometric_normal;
-  if (!(n.norm() > 1e-300) || !n.allFinite()) n = sep0.norm() > 0 ? sep0 : (sept.norm() > 0 ? sept : Vec3::UnitZ());
+  Vec3 n = c.normal;
+  if (!n.allFinite() || !(n.norm() > 0.5)) n = sep0.norm() > 0 ? sep0 : (sept.norm() > 0 ? sept : Vec3(Vec3::UnitZ()));
   n.normalize();
-  orient(n, sep0, sept);
+  double side = n.dot(sep0);
+  if (side == 0.0) side = n.dot(sept);
+  if (side < 0) n = -n;
   im.n = n;
   for (int k = 0; k < 4; ++k) {
-    im.w[k] = w[k];
-    im.cloth[k] = p[k].cloth;
-    if (p[k].cloth < 0) im.fixed += w[k] * n.dot(p[k].track->end(p[k].index));
+    im.w[k] = c.weights[k];
+    im.cloth[k] = cloth[k];
+    if (cloth[k] < 0) im.fixed += c.weights[k] * n.dot(pos(k, 1.0));
   }
   return im;
 }
 
-Impact vertex_face_impact(const Participant& v, const std::array<Participant, 3>& f, const collision::CcdResult& r,
-                          bool self) {
-  const double b1 = r.u, b2 = r.v, b0 = 1 - r.u - r.v;
-  double t = r.toi;
-  Vec3 a = f[0].track->at(f[0].index, t), b = f[1].track->at(f[1].index, t), c = f[2].track->at(f[2].index, t);
-  Vec3 n = (b - a).cross(c - a);
-  return make_impact({v, f[0], f[1], f[2]}, {1.0, -b0, -b1, -b2}, t, n, self);
+Vec3 lerp(const MatX3& a, const MatX3& b, int i, double t) {
+  return (1 - t) * a.row(i).transpose() + t * b.row(i).transpose();
 }
-
-Impact edge_edge_impact(const std::array<Participant, 2>& ea, const std::array<Participant, 2>& eb,
-                        const collision::CcdResult& r, bool self) {
-  double t = r.toi;
-  Vec3 a0 = ea[0].track->at(ea[0].index, t), a1 = ea[1].track->at(ea[1].index, t);
-  Vec3 b0 = eb[0].track->at(eb[0].index, t), b1 = eb[1].track->at(eb[1].index, t);
-  Vec3 n = (a1 - a0).cross(b1 - b0);
-  if (n.norm() <= 1e-12 * (a1 - a0).norm() * (b1 - b0).norm()) {  // parallel edges
-    Vec3 d = (1 - r.u) * a0 + r.u * a1 - ((1 - r.v) * b0 + r.v * b1);
-    n = d.norm() > 0 ? Vec3(d) : any_normal(a1 - a0);
-  }
-  return make_impact({ea[0], ea[1], eb[0], eb[1]}, {1 - r.u, r.u, -(1 - r.v), -r.v}, t, n, self);
-}
-
-Eigen::MatrixXd dense(const MatX3& m) { return Eigen::MatrixXd(m); }
-Eigen::MatrixXi dense(const MatX3i& m) { return Eigen::MatrixXi(m); }
 
 }  // namespace
 
@@ -98,57 +54,24 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
                                  const collision::CcdParams& ccd) {
   std::vector<Impact> out;
-  const Track cloth{&x0, &x};
-  const Eigen::MatrixXd cx0 = dense(x0), cx1 = dense(x);
-  collision::SweptMesh cm(dense(faces), static_cast<int>(x.rows()));
-  cm.update(cx0, cx1, 0.0);
-  auto cp = [&](int i) { return Participant{&cloth, i, i}; };
-  auto face_of = [](const MatX3i& f, int i, auto&& part) {
-    return std::array<Participant, 3>{part(f(i, 0)), part(f(i, 1)), part(f(i, 2))};
-  };
-
+  const Eigen::MatrixXd cx0 = x0, cx1 = x;
+  collision::SweptMesh cm(Eigen::MatrixXi(faces), static_cast<int>(x.rows()));
   if (self_collisions) {
-    collision::CandidatePairs pairs = collision::self_candidate_pairs(cm);
-    for (const auto& [vi, fi] : pairs.vertex_face) {
-      collision::CcdResult r = collision::vertex_face_ccd(cx0, cx1, vi, {faces(fi, 0), faces(fi, 1), faces(fi, 2)}, ccd);
-      if (r.hit) out.push_back(vertex_face_impact(cp(vi), face_of(faces, fi, cp), r, true));
-    }
-    for (const auto& [ei, ej] : pairs.edge_edge) {
-      const auto& a = cm.edges()[ei];
-      const auto& b = cm.edges()[ej];
-      collision::CcdResult r = collision::edge_edge_ccd(cx0, cx1, a, b, ccd);
-      if (r.hit) out.push_back(edge_edge_impact({cp(a[0]), cp(a[1])}, {cp(b[0]), cp(b[1])}, r, true));
+    for (const collision::Impact& c : collision::self_impacts(cm, cx0, cx1, ccd)) {
+      auto pos = [&](int k, double t) { return lerp(x0, x, c.vertices[k], t); };
+      out.push_back(make_impact(c, c.vertices, pos, true));
     }
   }
-
   for (const ObstacleStep& o : obstacles) {
-    const Track obs{&o.x0, &o.x1};
-    const Eigen::MatrixXd ox0 = dense(o.x0), ox1 = dense(o.x1);
-    collision::SweptMesh om(dense(o.faces), static_cast<int>(o.x0.rows()));
-    om.update(ox0, ox1, 0.0);
-    auto op = [&](int i) { return Participant{&obs, i, -1}; };
-    collision::CandidatePairs pairs = collision::candidate_pairs(cm, om);
-    for (const auto& [vi, fi] : pairs.vertex_face) {  // cloth vertex, obstacle face
-      const auto f = face_of(o.faces, fi, op);
-      collision::CcdResult r = collision::vertex_face_ccd(
-          cloth.start(vi), obs.start(o.faces(fi, 0)), obs.start(o.faces(fi, 1)), obs.start(o.faces(fi, 2)),
-          cloth.end(vi), obs.end(o.faces(fi, 0)), obs.end(o.faces(fi, 1)), obs.end(o.faces(fi, 2)), ccd);
-      if (r.hit) out.push_back(vertex_face_impact(cp(vi), f, r, false));
-    }
-    for (const auto& [fi, vi] : pairs.face_vertex) {  // cloth face, obstacle vertex
-      const auto f = face_of(faces, fi, cp);
-      collision::CcdResult r = collision::vertex_face_ccd(
-          obs.start(vi), cloth.start(faces(fi, 0)), cloth.start(faces(fi, 1)), cloth.start(faces(fi, 2)),
-          obs.end(vi), cloth.end(faces(fi, 0)), cloth.end(faces(fi, 1)), cloth.end(faces(fi, 2)), ccd);
-      if (r.hit) out.push_back(vertex_face_impact(op(vi), f, r, false));
-    }
-    for (const auto& [ei, ej] : pairs.edge_edge) {
-      const auto& a = cm.edges()[ei];
-      const auto& b = om.edges()[ej];
-      collision::CcdResult r = collision::edge_edge_ccd(cloth.start(a[0]), cloth.start(a[1]), obs.start(b[0]),
-                                                        obs.start(b[1]), cloth.end(a[0]), cloth.end(a[1]),
-                                                        obs.end(b[0]), obs.end(b[1]), ccd);
-      if (r.hit) out.push_back(edge_edge_impact({cp(a[0]), cp(a[1])}, {op(b[0]), op(b[1])}, r, false));
+    collision::SweptMesh om(Eigen::MatrixXi(o.faces), static_cast<int>(o.x0.rows()));
+    for (const collision::Impact& c :
+         collision::impacts_between(cm, cx0, cx1, om, Eigen::MatrixXd(o.x0), Eigen::MatrixXd(o.x1), ccd)) {
+      std::array<int, 4> cloth;
+      for (int k = 0; k < 4; ++k) cloth[k] = c.second_mesh[k] ? -1 : c.vertices[k];
+      auto pos = [&](int k, double t) {
+        return c.second_mesh[k] ? lerp(o.x0, o.x1, c.vertices[k], t) : lerp(x0, x, c.vertices[k], t);
+      };
+      out.push_back(make_impact(c, cloth, pos, false));
     }
   }
   return out;

@@ -5,13 +5,13 @@
 #include <vector>
 
 #include "loom/core/params_io.hpp"
+#include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/plot/plot.hpp"
 
 namespace loom::experiments::plot {
 
-// One JSON object per non-blank line. Throws loom::ParseError (path:line) for a line that is
-// not a JSON object, loom::ParseError (path) when the file cannot be opened.
-std::vector<core::json> read_telemetry(const std::string& path);
+// Telemetry records: one JSON object per line (study/run_summary.hpp; ParseError with the line).
+using experiments::read_telemetry;
 
 // (row[x_key], row[y_key]) for every row where both are numbers, in file order.
 Series telemetry_series(const std::vector<core::json>& rows, const std::string& x_key, const std::string& y_key,

@@ -1,6 +1,8 @@
 // The single assembly routine of all energies (METHOD.md §4).
 #include "loom/physics/assembly.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -20,6 +22,56 @@ Eigen::Matrix2d beta_of(const State& s, int f) {
   b << s.Dm_inv(f, 0), s.Dm_inv(f, 1), s.Dm_inv(f, 2), s.Dm_inv(f, 3);
   return b;
 }
+// Slot of the entry (3i, 3j + c) in the compressed column-major matrix, or -1 when the block
+// (vertex i, vertex j) is not in the fixed sparsity pattern; rows 3i..3i+2 follow contiguously.
+int block_slot(const Eigen::SparseMatrix<double>& A, int i, int j, int c) {
+  const int col = 3 * j + c;
+  const int* inner = A.innerIndexPtr();
+  const int begin = A.outerIndexPtr()[col];
+  const int end = A.isCompressed() ? A.outerIndexPtr()[col + 1] : begin + A.innerNonZeroPtr()[col];
+  const int* it = std::lower_bound(inner + begin, inner + end, 3 * i);
+  return (it != inner + end && *it == 3 * i) ? static_cast<int>(it - inner) : -1;
+}
+
+// Adds s * B to the block (i, j) when it is in the pattern; returns whether it was.
+bool add_if_in_pattern(SystemMatrix& M, int i, int j, double s, const Eigen::Matrix3d& B) {
+  Eigen::SparseMatrix<double>& A = M.matrix();
+  if (block_slot(A, i, j, 0) < 0) return false;
+  for (int c = 0; c < 3; ++c) {
+    const int slot = block_slot(A, i, j, c);
+    assert(slot >= 0 && A.innerIndexPtr()[slot + 2] == 3 * i + 2);
+    for (int r = 0; r < 3; ++r) A.valuePtr()[slot + r] += s * B(r, c);
+  }
+  return true;
+}
+
+// Adds scale * c (w ⊗ P)(w ⊗ P)ᵀ over a pair's cloth participants, P = nnᵀ (repulsion) or
+// T = I - nnᵀ (friction), both symmetric PSD. A block (a, b) between two cloth vertices that is
+// not in the fixed pattern (self pairs join distant vertices) is dropped and replaced by
+// |c w_a w_b| P on both diagonal blocks a and b: the difference, |β| [[1, -sgn β], [-sgn β, 1]] ⊗ P,
+// is PSD, so the result stays symmetric PSD (a diagonal-dominance correction of the dropped
+// coupling) and the pattern never changes.
+void add_pair_blocks(SystemMatrix& M, const std::array<int, 4>& v, const std::array<double, 4>& w, double c,
+                     const Eigen::Matrix3d& P, double scale) {
+  for (int a = 0; a < 4; ++a) {
+    if (v[a] < 0) continue;
+    for (int b = 0; b < 4; ++b) {
+      if (v[b] < 0) continue;
+      const double beta = c * w[a] * w[b];
+      if (v[a] == v[b]) M.add_diagonal_block(v[a], scale * beta, P);
+      else if (!add_if_in_pattern(M, v[a], v[b], scale * beta, P))
+        M.add_diagonal_block(v[a], scale * std::abs(beta), P);
+    }
+  }
+}
+
+// Σ_k w_k v_k over a pair's cloth participants plus the obstacle part.
+Eigen::Vector3d pair_velocity(const response::RepulsionPair& p, const State& s) {
+  Eigen::Vector3d u = p.fixed_velocity;
+  for (int k = 0; k < 4; ++k)
+    if (p.cloth[k] >= 0) u += p.w[k] * s.v.row(p.cloth[k]).transpose();
+  return u;
+}
 }  // namespace
 
 void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& opt,
@@ -28,7 +80,8 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
   out = AssemblyResult{};
   out.force = Eigen::VectorXd::Zero(3 * n);
   out.hv = Eigen::VectorXd::Zero(3 * n);
-  const bool want_hv = opt.elastic_hv_scale != 0.0 || opt.handle_hv_scale != 0.0;
+  const bool want_hv =
+      opt.elastic_hv_scale != 0.0 || opt.handle_hv_scale != 0.0 || opt.repulsion_hv_scale != 0.0;
   if (matrix) {
     if (!matrix->matches(s)) matrix->build_pattern(s);
     matrix->set_zero();
@@ -116,6 +169,50 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
       out.force.segment<3>(3 * i) -= handle_spring::gradient(xi, target, k);
       if (matrix) matrix->add_diagonal_block(i, opt.handle_scale * k, Eigen::Matrix3d::Identity());
       if (want_hv) out.hv.segment<3>(3 * i) += opt.handle_hv_scale * k * s.v.row(i).transpose();
+    }
+  }
+
+  const bool pairs_on = !ext.repulsion_pairs.empty() && ext.repulsion_stiffness > 0 && ext.repulsion_thickness > 0;
+  if (pairs_on && (opt.terms.repulsion || opt.terms.friction)) {
+    const double k = ext.repulsion_stiffness, d = 2.0 * ext.repulsion_thickness;
+    for (std::size_t j = 0; j < ext.repulsion_pairs.size(); ++j) {
+      const response::RepulsionPair& p = ext.repulsion_pairs[j];
+      for (int a = 0; a < 4; ++a)
+        if (p.cloth[a] >= n) throw SolverError("repulsion pair " + std::to_string(j) + " names vertex " +
+                                               std::to_string(p.cloth[a]) + " of " + std::to_string(n));
+      double sep = p.fixed;
+      for (int a = 0; a < 4; ++a)
+        if (p.cloth[a] >= 0) sep += p.w[a] * p.n.dot(s.x.row(p.cloth[a]).transpose());
+      const double viol = std::max(d - sep, 0.0);
+      if (viol <= 0.0) continue;
+      ++out.active_repulsion_pairs;
+      if (opt.terms.repulsion) {
+        // METHOD.md §5, penalty k v³/(6d) with Hessian (k v/d)(w ⊗ n)(w ⊗ n)ᵀ
+        const double W = response::repulsion_energy(p, s.x, k, d, &out.force, nullptr);
+        if (!std::isfinite(W)) not_finite("repulsion energy of pair " + std::to_string(j));
+        out.repulsion_energy += W;
+        const double c = k * viol / d;
+        const Eigen::Matrix3d N = p.n * p.n.transpose();
+        if (matrix) add_pair_blocks(*matrix, p.cloth, p.w, c, N, opt.repulsion_scale);
+        if (want_hv && opt.repulsion_hv_scale != 0.0) {
+          // the exact product H v (not the pattern-treated matrix): a common translation of
+          // the pair feels nothing
+          const Eigen::Vector3d Hu = c * p.n * p.n.dot(pair_velocity(p, s) - p.fixed_velocity);
+          for (int a = 0; a < 4; ++a)
+            if (p.cloth[a] >= 0) out.hv.segment<3>(3 * p.cloth[a]) += opt.repulsion_hv_scale * p.w[a] * Hu;
+        }
+      }
+      if (opt.terms.friction && opt.friction_dt > 0) {
+        // METHOD.md §5, implicit Coulomb friction: force -C v, C = c (w ⊗ T)(w ⊗ T)ᵀ
+        const double c = response::friction_coefficient(p, s, k, d, opt.friction_dt, ext.friction_min_slip_speed);
+        if (!std::isfinite(c)) not_finite("friction coefficient of pair " + std::to_string(j));
+        if (c <= 0) continue;
+        const Eigen::Matrix3d T = Eigen::Matrix3d::Identity() - p.n * p.n.transpose();
+        const Eigen::Vector3d ft = -c * (T * pair_velocity(p, s));
+        for (int a = 0; a < 4; ++a)
+          if (p.cloth[a] >= 0) out.force.segment<3>(3 * p.cloth[a]) += p.w[a] * ft;
+        if (matrix && opt.friction_scale != 0.0) add_pair_blocks(*matrix, p.cloth, p.w, c, T, opt.friction_scale);
+      }
     }
   }
 }

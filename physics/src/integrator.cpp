@@ -56,6 +56,12 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   opt.handle_scale = dt * dt;
   opt.elastic_hv_scale = dt + gamma;
   opt.handle_hv_scale = dt;
+  // repulsion penalties enter like handle springs (γ = 0); friction as implicit damping:
+  // (M + dt C) Δv = dt (-C v + ...)   (METHOD.md §5)
+  opt.repulsion_scale = dt * dt;
+  opt.repulsion_hv_scale = dt;
+  opt.friction_scale = dt;
+  opt.friction_dt = dt;
   rep.pattern_rebuilt = !matrix_.matches(state);
   AssemblyResult res;
   try {
@@ -64,6 +70,7 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
     throw SolverError(at_step(step) + e.what());
   }
   rep.elastic_energy = res.elastic_energy();
+  rep.active_repulsion_pairs = res.active_repulsion_pairs;
   Eigen::VectorXd rhs = dt * (res.force - res.hv);  // METHOD.md §4, dt (f + (dt + γ) K v)
 
   // ---- hard pins: prescribed Δv, eliminated from the system

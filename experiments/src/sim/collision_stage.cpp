@@ -2,8 +2,10 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/collision/bvh.hpp"
+#include "loom/physics/collision/proximity.hpp"
 #include "loom/physics/collision/triangle_intersection.hpp"
 #include "loom/physics/response/impact_zones.hpp"
+#include "loom/physics/response/repulsion.hpp"
 
 namespace loom::experiments {
 
@@ -14,6 +16,35 @@ CollisionStage::CollisionStage(const Scene& scene)
 
 void CollisionStage::attach(Simulation& sim) {
   sim.set_step_hook([this](Simulation& s, int c, double t, double dt) { step(s, c, t, dt); });
+  sim.set_pre_step_hook([this](Simulation& s, int c, double t, double dt, physics::StepInputs& in) {
+    add_repulsion(s, c, t, dt, in);
+  });
+}
+
+void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, physics::StepInputs& in) {
+  if (!params_.enabled) return;
+  const physics::State& s = sim.state(c);
+  const double distance = col::proximity_distance(params_);
+  Eigen::MatrixXd x = s.x;
+  col::SweptMesh cm(Eigen::MatrixXi(s.faces), static_cast<int>(x.rows()));
+  auto& pairs = in.forces.repulsion_pairs;
+  for (int k = 0; k < obstacles_.size(); ++k) {
+    Eigen::MatrixXd ox = obstacles_.positions(k, t);
+    const core::MatX3 ov = obstacles_.moving(k) ? obstacles_.velocities(k, t, t + dt) : core::MatX3::Zero(ox.rows(), 3);
+    col::SweptMesh om(Eigen::MatrixXi(obstacles_.triangles(k)), static_cast<int>(ox.rows()));
+    const col::ProximityBetween prox = col::proximity(cm, x, om, ox, distance);
+    const auto obstacle_pairs = physics::response::cloth_obstacle_pairs(prox, ox, ov, params_.friction_obstacle);
+    pairs.insert(pairs.end(), obstacle_pairs.begin(), obstacle_pairs.end());
+  }
+  if (params_.self_collisions) {
+    const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance), params_.friction_cloth);
+    pairs.insert(pairs.end(), self.begin(), self.end());
+  }
+  in.forces.repulsion_stiffness = params_.repulsion_stiffness;
+  in.forces.repulsion_thickness = params_.repulsion_thickness;
+  in.forces.friction_min_slip_speed = params_.friction_min_slip_speed;
+  core::json& extra = sim.telemetry_extra();
+  extra["proximity_pairs"] = extra.value("proximity_pairs", 0) + static_cast<int>(pairs.size());
 }
 
 void CollisionStage::step(Simulation& sim, int c, double t, double dt) {

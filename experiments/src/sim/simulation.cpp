@@ -149,7 +149,13 @@ void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, dou
       Cloth& cl = cloths_[c];
       physics::StepReport r;
       try {
-        r = cl.integrator->step(cl.state, step_inputs(c, t_next, dt));
+        physics::StepInputs in = step_inputs(c, t_next, dt);
+        if (pre_step_hook_) {
+          const auto t_hook = Clock::now();
+          pre_step_hook_(*this, c, time_, dt, in);
+          phase[4] += seconds_since(t_hook);
+        }
+        r = cl.integrator->step(cl.state, in);
         if (step_hook_) {
           const auto t_hook = Clock::now();
           step_hook_(*this, c, time_, dt);

@@ -1,12 +1,14 @@
 #pragma once
 // One assembly routine for every energy of METHOD.md §4: stretching (per face), bending (per
-// hinge), gravity, wind (per face, explicit) and handle springs (per handle vertex). It sums
+// hinge), gravity, wind (per face, explicit), handle springs (per handle vertex) and the
+// proximity repulsion penalties and implicit friction of METHOD.md §5 (per pair). It sums
 // energies, forces and, when a matrix is given, the scaled element Hessians into the fixed
 // sparsity pattern, plus the product of those Hessians with a velocity (for damping terms).
 #include <Eigen/Core>
 #include <vector>
 
 #include "loom/physics/energies/external.hpp"
+#include "loom/physics/response/repulsion.hpp"
 #include "loom/physics/state.hpp"
 #include "loom/physics/system_matrix.hpp"
 
@@ -20,11 +22,18 @@ struct ExternalForces {
   std::vector<int> handle_vertices;
   MatX3 handle_targets;
   double handle_stiffness = 0.0;  // N/m
+  // Proximity pairs of this step (METHOD.md §5) with the penalty stiffness k (N/m) and the
+  // repulsion thickness (m): the penalty acts within d = 2 x repulsion_thickness.
+  std::vector<response::RepulsionPair> repulsion_pairs;
+  double repulsion_stiffness = 0.0;      // N/m
+  double repulsion_thickness = 0.0;      // m
+  double friction_min_slip_speed = 0.0;  // m/s, floor of |v_t| in the friction coefficient
 };
 
 // Which terms are summed (tests switch them one by one).
 struct EnergyTerms {
   bool stretching = true, bending = true, gravity = true, wind = true, handles = true;
+  bool repulsion = true, friction = true;
 };
 
 struct AssemblyOptions {
@@ -37,15 +46,25 @@ struct AssemblyOptions {
   // hv += elastic_hv_scale Σ H_elastic v + handle_hv_scale Σ H_handle v   (v = state.v)
   double elastic_hv_scale = 0.0;
   double handle_hv_scale = 0.0;
+  // Matrix += repulsion_scale Σ H_repulsion + friction_scale Σ C_friction;
+  // hv += repulsion_hv_scale Σ H_repulsion v. Friction (force -C v) needs the step's dt for its
+  // cap c <= m_eff/dt and is skipped while friction_dt is 0.
+  double repulsion_scale = 1.0;
+  double friction_scale = 0.0;
+  double repulsion_hv_scale = 0.0;
+  double friction_dt = 0.0;  // s
 };
 
 struct AssemblyResult {
   double stretching_energy = 0, bending_energy = 0, gravity_energy = 0, handle_energy = 0;
-  Eigen::VectorXd force;  // 3n (N): -∇(W_stretch + W_bend + W_gravity + W_handles) + wind
+  double repulsion_energy = 0;
+  int active_repulsion_pairs = 0;  // pairs with a positive violation
+  // 3n (N): -∇(W_stretch + W_bend + W_gravity + W_handles + W_repulsion) + wind - C v (friction)
+  Eigen::VectorXd force;
   Eigen::VectorXd hv;     // 3n: the scaled Hessian-velocity products (zero unless requested)
   double elastic_energy() const { return stretching_energy + bending_energy; }
   double potential_energy() const {
-    return stretching_energy + bending_energy + gravity_energy + handle_energy;
+    return stretching_energy + bending_energy + gravity_energy + handle_energy + repulsion_energy;
   }
 };
 

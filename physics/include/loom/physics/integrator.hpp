@@ -4,6 +4,8 @@
 // K = ∂f/∂x = -H with every element Hessian H projected PSD; γ (material damping) applies to
 // the elastic terms, handle springs enter with γ = 0. Hard pins are prescribed DOFs: their Δv
 // is fixed so that they land on their targets, and their rows/columns are eliminated.
+// Proximity repulsion (StepInputs::forces.repulsion_pairs) enters like the handle springs
+// (scale dt², γ = 0) and friction as implicit damping (+ dt C in the matrix, METHOD.md §5).
 // Then strain limiting (METHOD.md §4 step 4) when the material has limits.
 // The sparsity pattern and the symbolic factorisation are kept across steps and rebuilt only
 // when the state's topology_version changes.
@@ -35,6 +37,7 @@ struct StepReport {
   bool pattern_rebuilt = false;
   ConstraintReport strain_limits;
   double elastic_energy = 0;   // at the start of the step (J)
+  int active_repulsion_pairs = 0;  // proximity pairs with a positive penalty at the step start
   // wall-clock seconds per phase
   double seconds_assembly = 0, seconds_solve = 0, seconds_strain_limits = 0;
 };

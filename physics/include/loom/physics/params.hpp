@@ -61,6 +61,7 @@ struct CollisionParams {
   double repulsion_stiffness = 1e3;     // k of the cubic penalty, N/m
   double friction_cloth = 0.6;
   double friction_obstacle = 0.3;
+  double friction_min_slip_speed = 1e-3;  // m/s, floor of |v_t| in c = μ f_n / |v_t|
   int impact_zone_rounds = 100;
   int dt_halvings = 3;                  // retries with a halved time step before failing
 };
@@ -126,6 +127,8 @@ void visit(V& v, CollisionParams& p) {
   v.field("repulsion_stiffness", p.repulsion_stiffness, core::Range::positive(), "N/m", "cubic penalty k");
   v.field("friction_cloth", p.friction_cloth, core::Range::nonnegative(), "", "cloth-cloth μ");
   v.field("friction_obstacle", p.friction_obstacle, core::Range::nonnegative(), "", "cloth-obstacle μ");
+  v.field("friction_min_slip_speed", p.friction_min_slip_speed, core::Range::positive(), "m/s",
+          "slip speed floor of the implicit friction coefficient");
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
   v.field("dt_halvings", p.dt_halvings, core::Range::closed(0, 10), "", "time-step halvings on failure");
 }

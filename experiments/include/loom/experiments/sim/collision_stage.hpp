@@ -3,7 +3,9 @@
 // impact zones make the step collision-free against the obstacles (at their scripted poses) and
 // the cloth itself; a step whose impact zones do not converge fails and is retried with a
 // smaller time step. At each frame end, penetrations (intersecting cloth-obstacle and cloth-cloth
-// face pairs, exact predicates) are counted for telemetry. CGAL-free header.
+// face pairs, exact predicates) are counted for telemetry. Before each cloth's step, proximity
+// pairs within 2 x repulsion_thickness (cloth-obstacle and, with self_collisions, cloth-cloth)
+// become repulsion and friction terms of the implicit solve. CGAL-free header.
 #include "loom/experiments/sim/obstacles.hpp"
 #include "loom/experiments/sim/simulation.hpp"
 #include "loom/physics/collision/ccd.hpp"
@@ -13,8 +15,8 @@ namespace loom::experiments {
 class CollisionStage {
  public:
   explicit CollisionStage(const Scene& scene);
-  // Installs the step hook on `sim` and counts into this frame's telemetry (keys `impacts`,
-  // `impact_zone_rounds`, `impact_zone_iterations`).
+  // Installs the pre-step and step hooks on `sim` and counts into this frame's telemetry (keys
+  // `proximity_pairs`, `impacts`, `impact_zone_rounds`, `impact_zone_iterations`).
   void attach(Simulation& sim);
   // Counts intersecting face pairs of every cloth against every obstacle at time t and within
   // each cloth; writes `penetrations` into the telemetry extras and returns it.
@@ -23,6 +25,9 @@ class CollisionStage {
 
  private:
   void step(Simulation& sim, int cloth, double t, double dt);
+  // Proximity pairs of cloth c at its current positions against the obstacles at time t (with
+  // their velocities over [t, t + dt]) and itself, as repulsion pairs in `in.forces`.
+  void add_repulsion(Simulation& sim, int cloth, double t, double dt, physics::StepInputs& in);
   Obstacles obstacles_;
   physics::CollisionParams params_;
   physics::ConstraintSolverParams solver_;

@@ -63,6 +63,10 @@ class Simulation {
   // half the time step (collision.dt_halvings times at most) before the frame fails.
   using StepHook = std::function<void(Simulation&, int cloth, double t, double dt)>;
   void set_step_hook(StepHook hook) { step_hook_ = std::move(hook); }
+  // Called before cloth c's implicit step from time t over dt, with the step's inputs to
+  // complete (proximity repulsion pairs go here). Throwing SolverError fails the step as above.
+  using PreStepHook = std::function<void(Simulation&, int cloth, double t, double dt, physics::StepInputs&)>;
+  void set_pre_step_hook(PreStepHook hook) { pre_step_hook_ = std::move(hook); }
   // Telemetry keys for the current frame, added by hooks; merged into the frame's telemetry.
   core::json& telemetry_extra() { return extra_; }
 
@@ -105,6 +109,7 @@ class Simulation {
   std::vector<ResolvedHandle> handles_;
   FrameHook hook_;
   StepHook step_hook_;
+  PreStepHook pre_step_hook_;
   core::json extra_ = core::json::object();
   int frame_ = 0;
   double time_ = 0;

@@ -5,7 +5,11 @@
 // checked by the invariant checker against its start-up reference, and re-exported to physics
 // (index map, rest data and masses rebuilt). Start-up remeshes the initial mesh to its initial
 // sizing field; the uniform baseline instead refines once to size_min and never remeshes again.
-// Telemetry per frame: splits, flips, collapses, quality (remesh::quality_to_json of cloth 0),
+// After remeshing, separation (METHOD.md §3): vertices pushed out of obstacles, then every
+// intersecting face pair (cloth-obstacle, cloth-cloth) separated by physics::response::separate,
+// the cloth-cloth side taken from the pre-remesh mesh at the same material point.
+// Telemetry per frame: splits, flips, collapses, separation_moves, separation_pairs,
+// separation_rounds, separation_converged, quality (remesh::quality_to_json of cloth 0),
 // invariants_ok. CGAL-free header.
 #include <memory>
 #include <vector>
@@ -14,6 +18,7 @@
 #include "loom/experiments/sim/mesh_obstacle_query.hpp"
 #include "loom/experiments/sim/obstacles.hpp"
 #include "loom/experiments/sim/simulation.hpp"
+#include "loom/physics/response/separation.hpp"
 
 namespace loom::core {
 class ClothMesh;
@@ -36,7 +41,16 @@ class RemeshStage {
   void remesh_cloth(Simulation& sim, int c, double t, long counts[4]);
   long separate_from_obstacles(core::ClothMesh& mesh,
                                const std::vector<std::unique_ptr<MeshObstacleQuery>>& queries) const;
+  // Face-pair separation of cloth c after its remesh; `before` is its pre-remesh state.
+  void separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before);
+  struct SeparationTotals {
+    long pairs = 0;
+    int rounds = 0;
+    bool converged = true;
+  };
   const Scene& scene_;
+  physics::response::SeparationParams separation_;
+  SeparationTotals separation_totals_;
   const Obstacles& obstacles_;
   bool uniform_;
   std::vector<core::InvariantReference> references_;

@@ -26,7 +26,9 @@ TEST(CollisionCcdSlow, FilterMatchesExactOnAllSharedQueries) {
       ASSERT_EQ(a.hit, b.hit) << f << ":" << q.line;
       ASSERT_EQ(a.toi, b.toi) << f << ":" << q.line;
       ASSERT_EQ(a.boxes, b.boxes) << f << ":" << q.line;
-      if (q.collides) ASSERT_TRUE(a.hit) << "false negative " << f << ":" << q.line;
+      if (q.collides) {
+        ASSERT_TRUE(a.hit) << "false negative " << f << ":" << q.line;
+      }
       ++queries, exact_signs += a.exact_signs;
     }
   std::cout << queries << " queries; the filter left " << exact_signs << " signs to exact arithmetic\n";

@@ -77,7 +77,9 @@ TEST(Stretching, ProjectedHessianIsPositiveSemidefinite) {
     if (eh.eigenvalues().minCoeff() < -1e-6 * H.norm()) ++indefinite;
     EXPECT_GE(ep.eigenvalues().minCoeff(), -1e-9 * P.norm()) << c.kind;
     // projection leaves a PSD Hessian unchanged
-    if (eh.eigenvalues().minCoeff() >= 0) EXPECT_LT((P - H).norm(), 1e-9 * H.norm()) << c.kind;
+    if (eh.eigenvalues().minCoeff() >= 0) {
+      EXPECT_LT((P - H).norm(), 1e-9 * H.norm()) << c.kind;
+    }
   }
   EXPECT_GT(indefinite, 0) << "compressed cases should produce indefinite Hessians to project";
 }

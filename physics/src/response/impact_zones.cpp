@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "loom/physics/collision/impacts.hpp"
+#include "loom/physics/response/separation.hpp"
 
 namespace loom::physics::response {
 
@@ -79,69 +80,6 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
 
 namespace {
 
-// One zone's least-motion problem (METHOD.md §5): variables are the zone's free vertices.
-class ZoneProblem : public ConstrainedProblem {
- public:
-  ZoneProblem(const std::vector<int>& verts, const std::vector<const Impact*>& impacts, const State& s,
-              const MatX3& target, double delta)
-      : verts_(verts), impacts_(impacts), delta_(delta) {
-    double mean = 0;
-    for (int v : verts) mean += s.mass[v];
-    mean /= verts.size();
-    for (int i = 0; i < static_cast<int>(verts.size()); ++i) {
-      local_[verts[i]] = i;
-      weight_.push_back(mean > 0 ? s.mass[verts[i]] / mean : 1.0);
-      target_.push_back(target.row(verts[i]).transpose());
-    }
-    // Participants that are cloth vertices outside the zone's free set (pins) act as fixed.
-    for (const Impact* im : impacts) {
-      double fixed = im->fixed;
-      for (int k = 0; k < 4; ++k)
-        if (im->cloth[k] >= 0 && !local_.count(im->cloth[k])) fixed += im->w[k] * im->n.dot(target.row(im->cloth[k]).transpose());
-      fixed_.push_back(fixed);
-    }
-  }
-  int num_variables() const override { return 3 * static_cast<int>(verts_.size()); }
-  int num_constraints() const override { return static_cast<int>(impacts_.size()); }
-  double objective(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override {
-    double f = 0;
-    g.resize(x.size());
-    for (std::size_t i = 0; i < verts_.size(); ++i) {
-      Vec3 d = x.segment<3>(3 * i) - target_[i];
-      f += 0.5 * weight_[i] * d.squaredNorm();
-      g.segment<3>(3 * i) = weight_[i] * d;
-    }
-    return f;
-  }
-  // g_j = δ - n · Σ w x  (feasible when <= 0)
-  void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g, std::vector<SparseGradient>* grads) const override {
-    g.resize(static_cast<int>(impacts_.size()));
-    if (grads) grads->assign(impacts_.size(), SparseGradient{});
-    for (std::size_t j = 0; j < impacts_.size(); ++j) {
-      const Impact& im = *impacts_[j];
-      double s = fixed_[j];
-      for (int k = 0; k < 4; ++k) {
-        if (im.cloth[k] < 0) continue;
-        auto it = local_.find(im.cloth[k]);
-        if (it == local_.end()) continue;
-        s += im.w[k] * im.n.dot(x.segment<3>(3 * it->second));
-        if (grads)
-          for (int d = 0; d < 3; ++d) (*grads)[j].add(3 * it->second + d, -im.w[k] * im.n[d]);
-      }
-      g[j] = delta_ - s;
-    }
-  }
-
- private:
-  std::vector<int> verts_;
-  std::vector<const Impact*> impacts_;
-  double delta_;
-  std::map<int, int> local_;
-  std::vector<double> weight_;
-  std::vector<Vec3> target_;
-  std::vector<double> fixed_;
-};
-
 int find_root(std::vector<int>& p, int i) {
   while (p[i] != i) i = p[i] = p[p[i]];
   return i;
@@ -182,21 +120,24 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
       all.push_back(im);
     }
     // Zones: roots in increasing vertex order (reproducible), each with its vertices and impacts.
-    std::map<int, std::vector<int>> zone_verts;
-    for (int v = 0; v < n; ++v)
-      if (in_zone[v]) zone_verts[find_root(zone_of, v)].push_back(v);
-    std::map<int, std::vector<const Impact*>> zone_impacts;
+    // Each zone's constraints (n · Σ w x_cloth >= δ - fixed) in the shared least-motion problem
+    // of physics/response/separation.hpp; zones keyed by their root vertex (reproducible order).
+    std::map<int, std::vector<SeparationConstraint>> zone_constraints;
     for (const Impact& im : all)
       for (int k = 0; k < 4; ++k)
         if (is_free(im.cloth[k])) {
-          zone_impacts[find_root(zone_of, im.cloth[k])].push_back(&im);
+          SeparationConstraint c;
+          for (int j = 0; j < 4; ++j) c.cloth[j] = im.cloth[j], c.w[j] = im.w[j];
+          c.n = im.n;
+          c.offset = -im.fixed;
+          zone_constraints[find_root(zone_of, im.cloth[k])].push_back(c);
           break;
         }
-    rep.zones = static_cast<int>(zone_verts.size());
-    for (const auto& [root, verts] : zone_verts) {
-      auto it = zone_impacts.find(root);
-      if (it == zone_impacts.end()) continue;
-      ZoneProblem problem(verts, it->second, s, predicted, cp.projection_thickness);
+    rep.zones = static_cast<int>(zone_constraints.size());
+    const SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
+    for (const auto& [root, cons] : zone_constraints) {
+      SeparationProblem problem(cons, cloth, predicted, cp.projection_thickness);
+      const std::vector<int>& verts = problem.vertices();
       Eigen::VectorXd z(3 * verts.size());
       for (std::size_t i = 0; i < verts.size(); ++i) z.segment<3>(3 * i) = s.x.row(verts[i]).transpose();
       ConstraintReport cr = solve_augmented_lagrangian(problem, z, solver);

@@ -81,7 +81,8 @@ struct SeparationReport {
   int remaining_self = 0;      // intersecting cloth-cloth pairs left
 };
 
-// The least-motion problem of one round over the free (unpinned) vertices of the constraints,
+// The least-motion problem (METHOD.md §5, §3) shared by separation and impact zones: over the free
+// (unpinned) vertices of the constraints,
 // in increasing vertex order: min Σ (m_i/m̄) |x_i - x̃_i|²/2, g_j = δ + offset_j - n_j · Σ w x.
 class SeparationProblem : public ConstrainedProblem {
  public:

@@ -87,12 +87,16 @@ void BM_StepCG(benchmark::State& st) { step_benchmark(st, physics::LinearSolver:
 void BM_StepCGJacobi(benchmark::State& st) {
   step_benchmark(st, physics::LinearSolver::ConjugateGradient, physics::CgPreconditioner::Diagonal);
 }
+void BM_StepMultigrid(benchmark::State& st) {
+  step_benchmark(st, physics::LinearSolver::ConjugateGradient, physics::CgPreconditioner::Multigrid);
+}
 
 // 32² = 1024, 100² = 10000, 316² = 99856 vertices
 BENCHMARK(BM_Assembly)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCG)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCGJacobi)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 
 // Console output plus the growth exponents between consecutive sizes of each benchmark.
 class GrowthReporter : public benchmark::ConsoleReporter {

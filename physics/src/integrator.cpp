@@ -8,6 +8,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/physics/multigrid.hpp"
 #include "loom/physics/nested_dissection.hpp"
 #include "loom/physics/strain_limiting.hpp"
 
@@ -113,7 +114,7 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   if (params_.linear_solver == LinearSolver::Cholesky)
     solve_direct(state, in, rhs, dv, rep);
   else
-    solve_cg(in, rhs, dv, rep);
+    solve_cg(state, in, rhs, dv, rep);
   for (int i = 0; i < n; ++i)
     if (!dv.segment<3>(3 * i).allFinite())
       throw SolverError(at_step(step) + "the linear solve produced NaN/inf at vertex " + std::to_string(i));
@@ -204,8 +205,8 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
   rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
 }
 
-void Integrator::solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
-                          StepReport& rep) {
+void Integrator::solve_cg(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
+                          Eigen::VectorXd& dv, StepReport& rep) {
   const Eigen::SparseMatrix<double>& A = matrix_.matrix();
   for (int k = 0; k < A.rows(); ++k)
     if (!(A.coeff(k, k) > 0))
@@ -223,7 +224,26 @@ void Integrator::solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eige
     return cg.info();
   };
   Eigen::ComputationInfo info;
-  if (params_.cg_preconditioner == CgPreconditioner::IncompleteCholesky) {
+  if (params_.cg_preconditioner == CgPreconditioner::Multigrid) {
+    // aggregation and prolongators once per sparsity pattern, coarse operators every step
+    try {
+      if (!multigrid_ || multigrid_builds_ != matrix_.pattern_builds()) {
+        multigrid_ = std::make_unique<Multigrid>(params_.multigrid);
+        multigrid_->setup(A, state.x);
+        multigrid_builds_ = matrix_.pattern_builds();
+      } else {
+        multigrid_->update(A);
+      }
+    } catch (const SolverError& e) {
+      throw SolverError(at_step(in.step_index) + e.what());
+    }
+    if (warm) dv = last_dv_;
+    else dv.setZero(rhs.size());
+    const PcgResult r = pcg_solve(A, rhs, dv, *multigrid_, params_.cg_tolerance, params_.cg_max_iterations);
+    rep.linear_iterations = r.iterations;
+    rep.linear_residual = r.relative_residual;
+    info = r.converged ? Eigen::Success : Eigen::NoConvergence;
+  } else if (params_.cg_preconditioner == CgPreconditioner::IncompleteCholesky) {
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                              Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>
         cg;

@@ -21,6 +21,8 @@
 
 namespace loom::physics {
 
+class Multigrid;
+
 struct StepInputs {
   double dt = 0.005;        // s
   long step_index = 0;      // for error messages
@@ -54,7 +56,8 @@ class Integrator {
  private:
   void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
                     Eigen::VectorXd& dv, StepReport& rep);
-  void solve_cg(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
+  void solve_cg(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
+                StepReport& rep);
 
   IntegratorParams params_;
   ConstraintSolverParams solver_;
@@ -67,6 +70,9 @@ class Integrator {
   std::vector<int> nd_source_slot_;  // value slot of A that each value of P A Pᵀ copies
   long analysed_builds_ = -1;  // matrix_.pattern_builds() at the last symbolic analysis
   Eigen::VectorXd last_dv_;    // previous step's Δv (CG warm start)
+  // multigrid preconditioner: hierarchy set up at matrix_.pattern_builds() == multigrid_builds_
+  std::unique_ptr<Multigrid> multigrid_;
+  long multigrid_builds_ = -1;
 };
 
 }  // namespace loom::physics

@@ -25,7 +25,17 @@ struct Material {
 
 // The linear solve of the implicit step.
 enum class LinearSolver { Cholesky, ConjugateGradient };
-enum class CgPreconditioner { Diagonal, IncompleteCholesky };
+enum class CgPreconditioner { Diagonal, IncompleteCholesky, Multigrid };
+// Smoothed-aggregation algebraic multigrid preconditioner of CG (physics/multigrid.hpp).
+struct MultigridParams {
+  int coarse_size = 500;            // dofs at or below which a level is solved directly (LDLT)
+  int max_levels = 12;              // levels including the finest
+  double strength_threshold = 0.0;  // θ: block (i,j) is strong when |A_ij| > θ sqrt(|A_ii| |A_jj|)
+  int smoother_sweeps = 1;          // block Gauss-Seidel sweeps before and after the coarse correction
+  double prolongator_damping = 4.0 / 3.0;  // ω ρ(D⁻¹A) of the prolongator smoother P = (I - ω D⁻¹A) P_tent
+  int spectral_radius_iterations = 15;     // power iterations estimating ρ(D⁻¹A)
+  bool rotations = true;            // near-nullspace: 3 rigid rotations besides the 3 translations
+};
 enum class FillOrdering { NestedDissection, Amd };
 struct IntegratorParams {
   LinearSolver linear_solver = LinearSolver::Cholesky;
@@ -35,6 +45,7 @@ struct IntegratorParams {
   int cg_max_iterations = 1000;
   CgPreconditioner cg_preconditioner = CgPreconditioner::IncompleteCholesky;
   bool cg_warm_start = true;       // start CG from the previous step's Δv
+  MultigridParams multigrid;       // used when cg_preconditioner is Multigrid
   double handle_stiffness = 1e4;   // N/m, springs to scripted targets
   // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
   double singular_pivot_ratio = 1e-14;
@@ -86,6 +97,22 @@ void visit(V& v, Material& m) {
 }
 
 template <class V>
+void visit(V& v, MultigridParams& p) {
+  v.field("coarse_size", p.coarse_size, core::Range::at_least(1), "dofs",
+          "a level with at most this many unknowns is solved by LDLT");
+  v.field("max_levels", p.max_levels, core::Range::at_least(1), "", "multigrid levels including the finest");
+  v.field("strength_threshold", p.strength_threshold, core::Range::closed(0, 1), "",
+          "θ of the strong-connection test |A_ij| > θ sqrt(|A_ii| |A_jj|) (Frobenius norms of 3x3 blocks)");
+  v.field("smoother_sweeps", p.smoother_sweeps, core::Range::at_least(1), "",
+          "block Gauss-Seidel sweeps before (forward) and after (backward) the coarse correction");
+  v.field("prolongator_damping", p.prolongator_damping, core::Range::open_closed(0, 2), "",
+          "ω ρ(D⁻¹A) of the prolongator smoother (I - ω D⁻¹A)");
+  v.field("spectral_radius_iterations", p.spectral_radius_iterations, core::Range::at_least(1), "",
+          "power iterations estimating ρ(D⁻¹A)");
+  v.field("rotations", p.rotations, "near-nullspace includes the 3 rigid rotations (else translations only)");
+}
+
+template <class V>
 void visit(V& v, IntegratorParams& p) {
   v.choice("linear_solver", p.linear_solver,
            {{"cholesky", LinearSolver::Cholesky}, {"cg", LinearSolver::ConjugateGradient}},
@@ -98,9 +125,11 @@ void visit(V& v, IntegratorParams& p) {
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
   v.choice("cg_preconditioner", p.cg_preconditioner,
-           {{"incomplete_cholesky", CgPreconditioner::IncompleteCholesky}, {"diagonal", CgPreconditioner::Diagonal}},
+           {{"incomplete_cholesky", CgPreconditioner::IncompleteCholesky}, {"diagonal", CgPreconditioner::Diagonal},
+            {"multigrid", CgPreconditioner::Multigrid}},
            "CG preconditioner");
   v.field("cg_warm_start", p.cg_warm_start, "start CG from the previous step's velocity change");
+  v.object("multigrid", p.multigrid, "smoothed-aggregation multigrid preconditioner (cg_preconditioner multigrid)");
   v.field("handle_stiffness", p.handle_stiffness, core::Range::positive(), "N/m", "soft handle springs");
   v.field("singular_pivot_ratio", p.singular_pivot_ratio, core::Range::positive(), "",
           "smallest/largest LDLT pivot below which the system is singular");

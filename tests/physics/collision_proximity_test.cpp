@@ -158,6 +158,42 @@ TEST(CollisionProximity, SelfPairsEqualBruteForce) {
   }
 }
 
+// Self pairs with interior closest points only (CollisionParams::self_pairs_interior_only): a flat
+// fine sheet has many in-plane pairs two rings away and none with interior closest points; on a
+// folded sheet the kept pairs are exactly the brute-force pairs whose weights are interior.
+TEST(CollisionProximity, InteriorOnlySelfPairs) {
+  const auto seed = loom::test::test_seed(15);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  const double distance = 0.01;
+  const int n = 12;
+  Eigen::MatrixXd flat((n + 1) * (n + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) flat.row(j * (n + 1) + i) << 0.008 * i, 0.008 * j, 0.0;
+  col::SweptMesh fm(grid_faces(n, n), int(flat.rows()));
+  EXPECT_GT(col::self_proximity(fm, flat, distance, false).size(), 100u) << "in-plane neighbours are in range";
+  EXPECT_EQ(col::self_proximity(fm, flat, distance, true).size(), 0u);
+
+  const Eigen::MatrixXd x = folded_sheet(40, 8, 0.5 * distance, 0.001, rng);
+  col::SweptMesh mesh(grid_faces(40, 8), int(x.rows()));
+  const auto all = col::self_proximity(mesh, x, distance, false);
+  const auto kept = col::self_proximity(mesh, x, distance, true);
+  std::vector<std::array<int, 2>> expect_vf, expect_ee;
+  for (const auto& p : all) {
+    const auto& w = p.weights;
+    const bool vf = p.kind == col::ProximityPair::Kind::VertexFace;
+    const bool interior = vf ? (w[1] < 0 && w[2] < 0 && w[3] < 0) : (w[0] > 0 && w[1] > 0 && w[2] < 0 && w[3] < 0);
+    if (interior) (vf ? expect_vf : expect_ee).push_back({p.first, p.second});
+  }
+  std::sort(expect_vf.begin(), expect_vf.end());
+  std::sort(expect_ee.begin(), expect_ee.end());
+  EXPECT_EQ(keys(kept, col::ProximityPair::Kind::VertexFace), expect_vf) << "seed " << seed;
+  EXPECT_EQ(keys(kept, col::ProximityPair::Kind::EdgeEdge), expect_ee) << "seed " << seed;
+  EXPECT_GT(expect_vf.size(), 100u) << "the fold's layers face each other";
+  EXPECT_LT(kept.size(), all.size()) << "in-plane pairs were dropped";
+  for (const auto& p : kept) EXPECT_GT(std::abs(p.normal.z()), 0.9) << "kept pairs act across the layers";
+}
+
 TEST(CollisionProximity, ClothObstaclePairsEqualBruteForce) {
   const auto seed = loom::test::test_seed(14);
   std::cout << "seed " << seed << "\n";

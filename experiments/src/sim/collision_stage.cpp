@@ -37,7 +37,7 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
     pairs.insert(pairs.end(), obstacle_pairs.begin(), obstacle_pairs.end());
   }
   if (params_.self_collisions) {
-    const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance), params_.friction_cloth);
+    const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance, params_.self_pairs_interior_only), params_.friction_cloth);
     pairs.insert(pairs.end(), self.begin(), self.end());
   }
   in.forces.repulsion_stiffness = params_.repulsion_stiffness;

@@ -128,24 +128,32 @@ void check_distance(double distance) {
   if (!(distance > 0) || !std::isfinite(distance)) throw Error("proximity: distance must be positive and finite");
 }
 
+// Closest points strictly inside both primitives (VF: the face interior; EE: both segment interiors).
+bool interior(const ProximityPair& p) {
+  if (p.kind == ProximityPair::Kind::VertexFace) return p.weights[1] < 0 && p.weights[2] < 0 && p.weights[3] < 0;
+  return p.weights[0] > 0 && p.weights[1] > 0 && p.weights[2] < 0 && p.weights[3] < 0;
+}
+
 void vf_pairs(const SweptMesh& vm, const Eigen::MatrixXd& xv, const SweptMesh& fm, const Eigen::MatrixXd& xf,
-              const std::vector<std::array<int, 2>>& candidates, double distance, std::vector<ProximityPair>& out) {
+              const std::vector<std::array<int, 2>>& candidates, double distance, bool interior_only,
+              std::vector<ProximityPair>& out) {
   for (const auto& [v, f] : candidates) {
     const int a = fm.faces()(f, 0), b = fm.faces()(f, 1), c = fm.faces()(f, 2);
     ProximityPair p = vertex_face_proximity(at(xv, v), at(xf, a), at(xf, b), at(xf, c));
-    if (p.distance >= distance) continue;
+    if (p.distance >= distance || (interior_only && !interior(p))) continue;
     p.first = v, p.second = f, p.vertices = {v, a, b, c};
     out.push_back(p);
   }
 }
 
 void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& mb, const Eigen::MatrixXd& xb,
-              const std::vector<std::array<int, 2>>& candidates, double distance, std::vector<ProximityPair>& out) {
+              const std::vector<std::array<int, 2>>& candidates, double distance, bool interior_only,
+              std::vector<ProximityPair>& out) {
   for (const auto& [e, g] : candidates) {
     const auto& ea = ma.edges()[e];
     const auto& eb = mb.edges()[g];
     ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
-    if (p.distance >= distance) continue;
+    if (p.distance >= distance || (interior_only && !interior(p))) continue;
     p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
     out.push_back(p);
   }
@@ -153,29 +161,30 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
 
 }  // namespace
 
-std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance) {
+std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
+                                          bool interior_only) {
   check_distance(distance);
   mesh.update(x, x, 0.5 * distance);  // boxes of primitives closer than `distance` overlap
   const CandidatePairs c = self_candidate_pairs(mesh);
   std::vector<ProximityPair> out;
-  vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, out);
-  ee_pairs(mesh, x, mesh, x, c.edge_edge, distance, out);
+  vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, interior_only, out);
+  ee_pairs(mesh, x, mesh, x, c.edge_edge, distance, interior_only, out);
   return out;
 }
 
 ProximityBetween proximity(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b, const Eigen::MatrixXd& xb,
-                           double distance) {
+                           double distance, bool interior_only) {
   check_distance(distance);
   a.update(xa, xa, 0.5 * distance);
   b.update(xb, xb, 0.5 * distance);
   const CandidatePairs c = candidate_pairs(a, b);
   ProximityBetween out;
-  vf_pairs(a, xa, b, xb, c.vertex_face, distance, out.a_vertex_b_face);
+  vf_pairs(a, xa, b, xb, c.vertex_face, distance, interior_only, out.a_vertex_b_face);
   std::vector<std::array<int, 2>> flipped;
   for (const auto& [f, v] : c.face_vertex) flipped.push_back({v, f});
   std::sort(flipped.begin(), flipped.end());
-  vf_pairs(b, xb, a, xa, flipped, distance, out.b_vertex_a_face);
-  ee_pairs(a, xa, b, xb, c.edge_edge, distance, out.edge_edge);
+  vf_pairs(b, xb, a, xa, flipped, distance, interior_only, out.b_vertex_a_face);
+  ee_pairs(a, xa, b, xb, c.edge_edge, distance, interior_only, out.edge_edge);
   return out;
 }
 

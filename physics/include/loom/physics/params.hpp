@@ -73,6 +73,7 @@ struct CollisionParams {
   double friction_cloth = 0.6;
   double friction_obstacle = 0.3;
   double friction_min_slip_speed = 1e-3;  // m/s, floor of |v_t| in c = μ f_n / |v_t|
+  bool self_pairs_interior_only = true;  // self proximity: keep pairs with interior closest points only
   int impact_zone_rounds = 100;
   int dt_halvings = 3;                  // retries with a halved time step before failing
 };
@@ -158,6 +159,9 @@ void visit(V& v, CollisionParams& p) {
   v.field("friction_obstacle", p.friction_obstacle, core::Range::nonnegative(), "", "cloth-obstacle μ");
   v.field("friction_min_slip_speed", p.friction_min_slip_speed, core::Range::positive(), "m/s",
           "slip speed floor of the implicit friction coefficient");
+  v.field("self_pairs_interior_only", p.self_pairs_interior_only,
+          "cloth self-proximity keeps only pairs whose closest points are inside both primitives "
+          "(drops in-plane neighbours two rings away; out-of-plane contacts stay covered)");
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
   v.field("dt_halvings", p.dt_halvings, core::Range::closed(0, 10), "", "time-step halvings on failure");
 }

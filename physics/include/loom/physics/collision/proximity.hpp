@@ -39,8 +39,13 @@ struct ProximityPair {
 };
 
 // Pairs within one mesh (adjacent primitives skipped), positions x (n x 3). Updates the mesh's
-// boxes to x padded by distance/2.
-std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance);
+// boxes to x padded by distance/2. With `interior_only`, only pairs whose closest points lie
+// strictly inside both primitives are kept (VF: projection inside the face; EE: inside both
+// segments): within a cloth a pair with a closest point on a primitive's boundary is mostly an
+// in-plane neighbour two rings away, and any out-of-plane contact there is also the interior
+// pair of a neighbouring primitive (CollisionParams::self_pairs_interior_only).
+std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
+                                          bool interior_only = false);
 // Pairs between mesh a (positions xa) and mesh b (xb): VF with a's vertices and b's faces,
 // then b's vertices against a's faces (`first` is then b's vertex, `second` a's face, and the
 // returned `vertices` index b then a), then EE (a's edge, b's edge).
@@ -48,7 +53,7 @@ struct ProximityBetween {
   std::vector<ProximityPair> a_vertex_b_face, b_vertex_a_face, edge_edge;
 };
 ProximityBetween proximity(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b, const Eigen::MatrixXd& xb,
-                           double distance);
+                           double distance, bool interior_only = false);
 
 // One pair's closest points (no distance filter).
 ProximityPair vertex_face_proximity(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,

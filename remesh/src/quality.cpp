@@ -11,9 +11,6 @@ namespace loom::remesh {
 
 using core::Mesh;
 
-namespace {
-
-// Minimum angle (degrees) and aspect of a triangle given its squared side lengths and area.
 void triangle_quality(const std::array<double, 3>& l2, double area, double& min_angle, double& aspect) {
   std::array<double, 3> l{std::sqrt(l2[0]), std::sqrt(l2[1]), std::sqrt(l2[2])};
   min_angle = 180;
@@ -27,6 +24,8 @@ void triangle_quality(const std::array<double, 3>& l2, double area, double& min_
   double P = l[0] + l[1] + l[2];
   aspect = P > 0 ? 12 * std::sqrt(3.0) * area / (P * P) : 0.0;  // METHOD.md §8, 12√3A/P²
 }
+
+namespace {
 
 core::json to_json(const Percentiles& p) { return {{"min", p.min}, {"p1", p.p1}, {"p5", p.p5}, {"p50", p.p50}}; }
 core::json to_json(const SpaceQuality& q) {

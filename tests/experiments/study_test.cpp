@@ -9,6 +9,7 @@
 #include "loom/experiments/study/key_path.hpp"
 #include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/study/study.hpp"
+#include "loom/experiments/study/study_plots.hpp"
 #include "test_support.hpp"
 
 using namespace loom;
@@ -131,7 +132,8 @@ TEST(Study, RunsInParallelAndResumes) {
                                       "#!/bin/sh\n"
                                       "out=\"$4\"\n"
                                       "echo x >> \"" + dir + "/invocations\"\n"
-                                      "for f in 0 1 2; do echo \"{\\\"frame\\\": $f, \\\"faces\\\": 10, \\\"vertices\\\": 8, "
+                                      "sleep 0.2\n"
+                                      "for f in 0 1 2; do echo \"{\\\"frame\\\": $f, \\\"time\\\": $f, \\\"faces\\\": 10, \\\"vertices\\\": 8, "
                                       "\\\"wall_s\\\": 0.5, \\\"phases\\\": {\\\"remeshing\\\": 0.1, \\\"physics\\\": 0.4}}\" "
                                       ">> \"$out/telemetry.jsonl\"; done\n"
                                       "case \"$out\" in *no_velocity*) exit 3;; esac\n");
@@ -144,12 +146,16 @@ TEST(Study, RunsInParallelAndResumes) {
   opt.out_dir = dir + "/study";
   opt.jobs = 2;
   opt.loom_exe = fake;
+  opt.poll_interval_s = 0.02;
+  int ticks = 0;
+  opt.on_tick = [&] { ++ticks; };
   int calls = 0;
   auto st = run_study(runs, opt, [&](const StudyRunStatus&, int done, int total) {
     ++calls;
     EXPECT_LE(done, total);
   });
   EXPECT_EQ(calls, 6);
+  EXPECT_GT(ticks, 0) << "progress is polled while runs are in flight";
   int failed = 0;
   for (const auto& s : st) failed += s.exit_code != 0;
   EXPECT_EQ(failed, 1);
@@ -168,6 +174,15 @@ TEST(Study, RunsInParallelAndResumes) {
   EXPECT_TRUE(saw_share);
   EXPECT_TRUE(fs::exists(opt.out_dir + "/summary.md"));
 
+  // Plots: faces and time per frame for the scene, one series per variant; the fake runs wrote
+  // no frames, so every quality histogram is reported missing with the run's name.
+  const StudyPlotsResult plots = write_study_plots(st, opt.out_dir);
+  EXPECT_TRUE(fs::exists(opt.out_dir + "/plots/twist_faces.png"));
+  EXPECT_TRUE(fs::exists(opt.out_dir + "/plots/twist_time_per_frame.png"));
+  EXPECT_EQ(plots.written.size(), 2u);
+  ASSERT_EQ(plots.missing.size(), 6u);
+  EXPECT_NE(plots.missing[0].find("twist__"), std::string::npos) << plots.missing[0];
+
   // Second invocation: the five finished runs are skipped, the failed one runs again.
   auto st2 = run_study(runs, opt, nullptr);
   int skipped = 0;
@@ -177,4 +192,17 @@ TEST(Study, RunsInParallelAndResumes) {
   int n = 0;
   while (std::getline(inv, line)) ++n;
   EXPECT_EQ(n, 7);
+}
+
+// Per-triangle minimum angles of a frame file: a right isosceles triangle in material space
+// (45°) stretched to 2:1 in world space (atan(1/2) = 26.57°).
+TEST(StudyPlots, FrameMinAngles) {
+  std::string dir = test::temp_dir();
+  std::string obj = test::write_text(dir, "f.obj", "v 0 0 0\nv 2 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  const FrameAngles a = frame_min_angles(obj);
+  ASSERT_EQ(a.material.size(), 1u);
+  ASSERT_EQ(a.world.size(), 1u);
+  EXPECT_NEAR(a.material[0], 45.0, 1e-9);
+  EXPECT_NEAR(a.world[0], std::atan(0.5) * 180 / M_PI, 1e-9);
+  EXPECT_THROW(frame_min_angles(dir + "/missing.obj"), loom::Error);
 }

@@ -1,7 +1,9 @@
 // loom study STUDY.json --out DIR [--jobs J] [--dry-run]; loom compare RUN_A RUN_B.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <ostream>
 
@@ -9,6 +11,8 @@
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/study/study.hpp"
+#include "loom/experiments/study/study_plots.hpp"
+#include "loom/experiments/progress.hpp"
 
 namespace loom::experiments {
 
@@ -38,13 +42,35 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   opt.out_dir = args.get("out");
   opt.jobs = static_cast<int>(args.get_int("jobs", 1));
   opt.loom_exe = self_exe();
-  const bool tty = isatty(fileno(stdout));
+  // Progress in frames over every run (telemetry lines written so far; frame 0 is the start).
+  const fs::path out_dir(opt.out_dir);
+  long total_frames = 0;
+  for (const auto& r : runs) total_frames += std::max(0, r.scene.value("end_frame", 0));
+  auto frames_done = [&] {
+    long done = 0;
+    for (const auto& r : runs) {
+      std::ifstream in(out_dir / "runs" / r.id / "telemetry.jsonl");
+      long lines = 0;
+      for (std::string line; std::getline(in, line);) lines += !line.empty();
+      done += std::clamp(lines - 1, 0L, static_cast<long>(std::max(0, r.scene.value("end_frame", 0))));
+    }
+    return done;
+  };
+  const long already = frames_done();
+  ProgressReporter progress(out, total_frames - already, "loom study");
+  const bool tty = progress.terminal();
+  opt.on_tick = [&] { progress.update(frames_done() - already); };
   auto statuses = run_study(runs, opt, [&](const StudyRunStatus& s, int done, int total) {
     out << (tty ? "\r\x1b[2K" : "") << "[" << done << "/" << total << "] " << s.run.id << ": "
         << (s.skipped ? "already finished" : s.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(s.exit_code) + ", see log.txt)")
-        << (tty && done < total ? "" : "\n") << std::flush;
+        << "\n" << std::flush;
   });
+  progress.update(frames_done() - already);
+  progress.finish();
   write_study_summary(statuses, opt.out_dir);
+  const StudyPlotsResult plots = write_study_plots(statuses, opt.out_dir);
+  out << "plots: " << plots.written.size() << " PNG files in " << (out_dir / "plots").string() << "\n";
+  for (const auto& m : plots.missing) out << "  not plotted: " << m << "\n";
   int failed = 0;
   for (const auto& s : statuses) failed += s.exit_code != 0;
   out << "study: " << statuses.size() << " runs, " << failed << " failed; summary in "

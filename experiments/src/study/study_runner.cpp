@@ -53,6 +53,7 @@ pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_
 std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const StudyOptions& opt,
                                       const std::function<void(const StudyRunStatus&, int, int)>& progress) {
   if (opt.jobs < 1) throw Error("--jobs must be at least 1");
+  if (!(opt.poll_interval_s > 0)) throw Error("study poll interval must be positive");
   fs::create_directories(fs::path(opt.out_dir) / "runs");
   std::vector<StudyRunStatus> statuses(runs.size());
   std::vector<std::size_t> todo;
@@ -85,7 +86,11 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
       running[spawn_run(runs[i], dir, opt.loom_exe)] = i;
     }
     int status = 0;
-    pid_t pid = waitpid(-1, &status, 0);
+    pid_t pid = 0;
+    while ((pid = waitpid(-1, &status, WNOHANG)) == 0) {
+      if (opt.on_tick) opt.on_tick();
+      usleep(static_cast<useconds_t>(opt.poll_interval_s * 1e6));
+    }
     if (pid < 0) break;
     auto it = running.find(pid);
     if (it == running.end()) continue;

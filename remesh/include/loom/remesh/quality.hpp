@@ -2,7 +2,9 @@
 // Mesh quality (METHOD.md §8): triangle and edge counts, metric edge sizes, minimum angle and
 // aspect ratio 12√3A/P² in material, world and metric space. The metric is the mesh's vertex
 // sizing tensors (a face uses the mean of its three, an edge the mean of its two). CGAL-free.
+#include <array>
 #include <cstddef>
+#include <vector>
 
 #include "loom/core/params_io.hpp"
 
@@ -40,6 +42,10 @@ QualityReport measure_quality(const core::ClothMesh& mesh);
 //  "metric": {"min_angle_deg", "aspect", "edge_size": {share_le_1, share_in_half_one,
 //  share_in_sqrt2, max, ...}}}; every percentile object has min, p1, p5, p50.
 core::json quality_to_json(const QualityReport& q);
+
+// Minimum angle (degrees) and aspect 12√3A/P² of one triangle from its squared side lengths and
+// its area (used by the measures above and by study plots reading frames back).
+void triangle_quality(const std::array<double, 3>& l2, double area, double& min_angle, double& aspect);
 
 // Percentiles of a sample (nearest rank on the sorted sample; zeros when empty).
 Percentiles percentiles(std::vector<double> values);

@@ -80,6 +80,8 @@ struct StudyOptions {
   std::string out_dir;
   int jobs = 1;
   std::string loom_exe;  // the program that runs one scene: `loom run SCENE --out DIR`
+  double poll_interval_s = 0.5;  // s: how often running processes are polled (and on_tick called)
+  std::function<void()> on_tick;  // called at each poll while runs are in flight (may be empty)
 };
 
 struct StudyRunStatus {

@@ -78,6 +78,10 @@ TEST(Scene, OutOfRangeValuesAreRejected) {
                       "cloths[0].remesh.sizing.aspect_min", "out of range");
   expect_config_error(R"({"cloths": [{"sheet": {}}], "frame_time": 0})", "frame_time", "out of range");
   expect_config_error(R"({"cloths": [{"sheet": {"width": -1}}]})", "cloths[0].sheet.width", "out of range");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "collision": {"separation_rounds": 0}})",
+                      "collision.separation_rounds", "out of range");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "collision": {"self_pairs_interior_only": 2}})",
+                      "collision.self_pairs_interior_only", "true or false");
 }
 
 TEST(Scene, StructuralErrors) {

@@ -53,7 +53,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     try {
       t = sim.advance_frame();
     } catch (const SolverError& e) {
-      progress.finish();
+      if (!quiet) progress.finish();
       output.write_failure(sim, e.what());
       write_run_summary(output.dir());
       err << "loom run: simulation failed: " << e.what() << "\n"
@@ -65,7 +65,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
     if (!quiet) progress.update(f);
   }
-  progress.finish();
+  if (!quiet) progress.finish();
   core::json summary = write_run_summary(output.dir());
   out << "wrote " << scene.end_frame + 1 << " frames to " << output.dir() << " (vertices mean "
       << summary["vertices_mean"].get<double>() << ", " << summary["s_per_frame_median"].get<double>()

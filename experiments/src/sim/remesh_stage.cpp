@@ -127,6 +127,7 @@ void RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   physics::response::SeparationParams params = separation_;
   params.projection_thickness = scene_.collision.projection_thickness;
   params.self_collisions = scene_.collision.self_collisions;
+  params.rounds = scene_.collision.separation_rounds;
   std::vector<physics::response::SeparationObstacle> obstacles;
   for (int k = 0; k < obstacles_.size(); ++k) obstacles.push_back({obstacles_.positions(k, t), obstacles_.triangles(k)});
   const MaterialGrid grid(before);

@@ -75,6 +75,7 @@ struct CollisionParams {
   double friction_min_slip_speed = 1e-3;  // m/s, floor of |v_t| in c = μ f_n / |v_t|
   bool self_pairs_interior_only = true;  // self proximity: keep pairs with interior closest points only
   int impact_zone_rounds = 100;
+  int separation_rounds = 10;           // detect/solve rounds of separation after remeshing
   int dt_halvings = 3;                  // retries with a halved time step before failing
 };
 
@@ -163,6 +164,8 @@ void visit(V& v, CollisionParams& p) {
           "cloth self-proximity keeps only pairs whose closest points are inside both primitives "
           "(drops in-plane neighbours two rings away; out-of-plane contacts stay covered)");
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
+  v.field("separation_rounds", p.separation_rounds, core::Range::at_least(1), "",
+          "detect/solve rounds of the face-pair separation after remeshing (METHOD.md §3)");
   v.field("dt_halvings", p.dt_halvings, core::Range::closed(0, 10), "", "time-step halvings on failure");
 }
 

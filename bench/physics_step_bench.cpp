@@ -96,7 +96,7 @@ BENCHMARK(BM_Assembly)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCG)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCGJacobi)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(99)->Arg(180)->Arg(315)->Unit(benchmark::kMillisecond);
 
 // Console output plus the growth exponents between consecutive sizes of each benchmark.
 class GrowthReporter : public benchmark::ConsoleReporter {

@@ -40,9 +40,18 @@ void gauss_seidel(const SparseMatrixD& A, const std::vector<double>& dinv, const
     Eigen::Matrix<double, B, 1> r;
     for (int c = 0; c < B; ++c) {
       const int col = i * B + c;
-      double acc = b[col];
-      for (int p = outer[col]; p < outer[col + 1]; ++p) acc -= val[p] * x[inner[p]];
-      r[c] = acc;
+      // four partial sums: the dot product is latency-bound otherwise
+      double acc[4] = {0, 0, 0, 0};
+      int p = outer[col];
+      const int end = outer[col + 1];
+      for (; p + 3 < end; p += 4) {
+        acc[0] += val[p] * x[inner[p]];
+        acc[1] += val[p + 1] * x[inner[p + 1]];
+        acc[2] += val[p + 2] * x[inner[p + 2]];
+        acc[3] += val[p + 3] * x[inner[p + 3]];
+      }
+      for (; p < end; ++p) acc[0] += val[p] * x[inner[p]];
+      r[c] = b[col] - ((acc[0] + acc[1]) + (acc[2] + acc[3]));
     }
     x.segment<B>(i * B) += Eigen::Map<const Eigen::Matrix<double, B, B>>(dinv.data() + static_cast<std::size_t>(i) * B * B) * r;
   }
@@ -54,21 +63,6 @@ void smooth(int block, const SparseMatrixD& A, const std::vector<double>& dinv, 
   else gauss_seidel<6>(A, dinv, b, x, forward);
 }
 }  // namespace
-
-SparseMatrixD Multigrid::galerkin(int l) const {
-  const MultigridLevel& L = levels_[l];
-  const SparseMatrixD AP = level_matrix(l) * L.P;
-  SparseMatrixD Ac = L.R * AP;
-  if (!L.dead.empty()) {  // the dead dofs' rows and columns vanish: make them identity
-    SparseMatrixD I(Ac.rows(), Ac.cols());
-    std::vector<Eigen::Triplet<double>> t;
-    for (int d : L.dead) t.emplace_back(d, d, 1.0);
-    I.setFromTriplets(t.begin(), t.end());
-    Ac += I;
-  }
-  Ac.makeCompressed();
-  return Ac;
-}
 
 void Multigrid::build_smoother(int l) {
   MultigridLevel& L = levels_[l];
@@ -94,7 +88,7 @@ void Multigrid::update(const SparseMatrixD& A) {
   if (!ready() || A.rows() != fine_->rows())
     throw SolverError("multigrid: update without a setup for a matrix of this size");
   fine_ = &A;
-  for (int l = 0; l + 1 < num_levels(); ++l) levels_[l + 1].A = galerkin(l);
+  for (int l = 0; l + 1 < num_levels(); ++l) galerkin_numeric(l);
   finish();
 }
 
@@ -107,10 +101,10 @@ void Multigrid::vcycle(int l) {
   }
   L.x.setZero(A.rows());
   for (int s = 0; s < params_.smoother_sweeps; ++s) smooth(L.block, A, L.diag_inverse, L.b, L.x, true);
-  L.r = L.b - A * L.x;
+  L.r = L.b - A.transpose() * L.x;  // = A x (symmetric); the transposed product gathers instead of scattering
   levels_[l + 1].b = L.P.transpose() * L.r;
   vcycle(l + 1);
-  L.x += L.P * levels_[l + 1].x;
+  L.x += L.R.transpose() * levels_[l + 1].x;  // P x_c, as gathers
   // the adjoint of the pre-smoother keeps the cycle symmetric
   for (int s = 0; s < params_.smoother_sweeps; ++s) smooth(L.block, A, L.diag_inverse, L.b, L.x, false);
 }
@@ -150,7 +144,7 @@ PcgResult pcg_solve(const SparseMatrixD& A, const Eigen::VectorXd& b, Eigen::Vec
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
   while (res.iterations < max_iterations) {
-    q.noalias() = A * p;
+    q.noalias() = A.transpose() * p;  // A symmetric: the transposed product gathers
     const double alpha = rz / p.dot(q);
     x += alpha * p;
     r -= alpha * q;

@@ -170,6 +170,32 @@ TEST(Multigrid, GalerkinOperatorsAreSpd) {
   EXPECT_LT(mg.operator_complexity(), 3.0);
 }
 
+// The numeric Galerkin kernel on fixed patterns equals Eigen's product R A P (+ identity on the
+// dead dofs), after setup and after an update with new values of the same pattern.
+TEST(Multigrid, GalerkinProductMatchesEigenAfterUpdate) {
+  SheetSystem sys(20);
+  SparseMatrixD A = sys.A();
+  Multigrid mg(small_coarse());
+  mg.setup(A, sys.state.x);
+  ASSERT_GE(mg.num_levels(), 3);
+  auto check = [&](const char* when) {
+    for (int l = 0; l + 1 < mg.num_levels(); ++l) {
+      const MultigridLevel& L = mg.level(l);
+      SparseMatrixD expect = SparseMatrixD(L.P.transpose()) * (mg.level_matrix(l) * L.P);
+      for (int d : L.dead) expect.coeffRef(d, d) += 1.0;
+      const SparseMatrixD diff = mg.level_matrix(l + 1) - expect;
+      EXPECT_LT(diff.norm(), 1e-12 * expect.norm()) << when << " level " << l;
+    }
+  };
+  check("setup");
+  const SparseMatrixD before = mg.level_matrix(1);
+  for (Eigen::Index k = 0; k < A.nonZeros(); ++k) A.valuePtr()[k] *= 2.0;
+  for (Eigen::Index i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += 1e-3;
+  mg.update(A);
+  ASSERT_GT((mg.level_matrix(1) - before).norm(), 0.1 * before.norm()) << "update did not change the values";
+  check("update");
+}
+
 TEST(Multigrid, PcgMatchesCholesky) {
   const auto seed = loom::test::test_seed(3102);
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));

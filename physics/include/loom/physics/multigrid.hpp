@@ -40,6 +40,8 @@ struct MultigridLevel {
   std::vector<int> aggregates;     // node -> aggregate (coarse node)
   SparseMatrixD P_tent, P, R;      // to the next coarser level (R = Pᵀ); empty on the coarsest
   std::vector<int> dead;           // coarse dofs whose tentative column vanished (rank-deficient aggregate)
+  std::vector<int> ap_outer, ap_inner;  // pattern of A P (column-major)
+  std::vector<int> dead_slots;     // value slots of the dead dofs' diagonal in the next level's A
   std::vector<double> diag_inverse;  // block x block inverse of each diagonal block (column-major)
   double spectral_radius = 0;      // estimated ρ(D⁻¹A)
   Eigen::VectorXd x, b, r;         // V-cycle work vectors
@@ -67,7 +69,9 @@ class Multigrid {
   double operator_complexity() const;
 
  private:
-  SparseMatrixD galerkin(int l) const;  // R_l A_l P_l, identity on the dead coarse dofs
+  // A_{l+1} = R_l A_l P_l, identity on the dead coarse dofs: patterns (setup), values (update)
+  void galerkin_symbolic(int l);
+  void galerkin_numeric(int l);
   void build_smoother(int l);           // inverses of the diagonal blocks of A_l
   void finish();                        // smoothers of all levels, coarsest factorisation
   void vcycle(int l);

@@ -30,7 +30,9 @@ enum class CgPreconditioner { Diagonal, IncompleteCholesky, Multigrid };
 struct MultigridParams {
   int coarse_size = 500;            // dofs at or below which a level is solved directly (LDLT)
   int max_levels = 12;              // levels including the finest
-  double strength_threshold = 0.0;  // θ: block (i,j) is strong when |A_ij| > θ sqrt(|A_ii| |A_jj|)
+  // θ: block (i,j) is strong when |A_ij| > θ sqrt(|A_ii| |A_jj|); 0.05 keeps the CG iterations of the
+  // hanging-sheet benchmark flat under refinement (0 coarsens faster but iterations grow)
+  double strength_threshold = 0.05;
   int smoother_sweeps = 1;          // block Gauss-Seidel sweeps before and after the coarse correction
   double prolongator_damping = 4.0 / 3.0;  // ω ρ(D⁻¹A) of the prolongator smoother P = (I - ω D⁻¹A) P_tent
   int spectral_radius_iterations = 15;     // power iterations estimating ρ(D⁻¹A)

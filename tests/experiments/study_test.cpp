@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <sys/stat.h>
 
 #include "loom/core/errors.hpp"
@@ -97,6 +98,48 @@ TEST(Study, ExpansionAblatesCriteriaAndSweeps) {
   EXPECT_EQ(runs[9].scene["cloths"][0]["remesh"]["sizing"]["refine_angle"], 0.4);
 }
 
+// repeat: every variant runs N times as <variant>-rK with identical scenes; summary.md then has
+// the medians over the repeats (here of 0.5, 1.5 and 0.7 s per frame: 0.7, min 0.5, max 1.5).
+TEST(Study, RepeatsAndTheirMedians) {
+  std::string dir = test::temp_dir();
+  write_scene(dir);
+  StudySpec spec;
+  spec.scenes = {"twist.json"};
+  spec.repeat = 3;
+  auto runs = expand_study(spec, dir);
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].id, "twist__baseline-r1");
+  EXPECT_EQ(runs[2].id, "twist__baseline-r3");
+  EXPECT_EQ(runs[1].base_variant, "baseline");
+  EXPECT_EQ(runs[0].scene, runs[2].scene);
+  std::vector<StudyRunStatus> st;
+  const double wall[3] = {0.5, 1.5, 0.7};
+  for (int k = 0; k < 3; ++k) {
+    const std::string run_dir = dir + "/study/runs/" + runs[k].id;
+    fs::create_directories(run_dir);
+    std::ofstream t(run_dir + "/telemetry.jsonl");
+    for (int f = 0; f < 3; ++f)
+      t << "{\"frame\": " << f << ", \"time\": " << f << ", \"faces\": 10, \"vertices\": 8, \"wall_s\": "
+        << (f ? wall[k] : 0.0) << "}\n";
+    t.close();
+    st.push_back({runs[k], false, 0});
+  }
+  write_study_summary(st, dir + "/study");
+  std::ifstream md(dir + "/study/summary.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("## Medians over repeats"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("| baseline | twist | 3 | 8 | 0.7 | 0.5 | 1.5 |"), std::string::npos) << text.str();
+  core::json j = {{"scenes", {"twist.json"}}, {"repeat", 0}};
+  std::string f = test::write_text(dir, "bad_study.json", j.dump());
+  try {
+    load_study(f);
+    ADD_FAILURE() << "repeat 0 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_study.json: repeat: "), std::string::npos) << e.what();
+  }
+}
+
 TEST(Study, WrongKeyPathNamesTheVariant) {
   std::string dir = test::temp_dir();
   write_scene(dir);
@@ -179,7 +222,8 @@ TEST(Study, RunsInParallelAndResumes) {
   const StudyPlotsResult plots = write_study_plots(st, opt.out_dir);
   EXPECT_TRUE(fs::exists(opt.out_dir + "/plots/twist_faces.png"));
   EXPECT_TRUE(fs::exists(opt.out_dir + "/plots/twist_time_per_frame.png"));
-  EXPECT_EQ(plots.written.size(), 2u);
+  EXPECT_TRUE(fs::exists(opt.out_dir + "/plots/time_vs_vertices.png"));
+  EXPECT_EQ(plots.written.size(), 3u);
   ASSERT_EQ(plots.missing.size(), 6u);
   EXPECT_NE(plots.missing[0].find("twist__"), std::string::npos) << plots.missing[0];
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <algorithm>
 #include <map>
 
 #include "loom/core/errors.hpp"
@@ -83,6 +84,30 @@ StudyPlotsResult write_study_plots(const std::vector<StudyRunStatus>& statuses, 
     } catch (const Error& e) {
       result.missing.push_back(st.run.id + ": " + e.what());
     }
+  }
+  // Wall time per frame against vertices over every run (frames after the first, by vertices).
+  std::vector<plot::Series> cost;
+  for (const auto& scene : scenes)
+    for (const auto& r : by_scene[scene]) {
+      std::vector<std::pair<double, double>> pts;
+      for (const auto& row : r.rows)
+        if (row.value("frame", 0) > 0 && row.contains("vertices") && row.contains("wall_s"))
+          pts.emplace_back(row["vertices"].get<double>(), row["wall_s"].get<double>());
+      std::sort(pts.begin(), pts.end());
+      plot::Series s;
+      s.name = scenes.size() > 1 ? scene + " " + r.name : r.name;
+      for (const auto& [v, w] : pts) s.x.push_back(v), s.y.push_back(w);
+      if (!pts.empty()) cost.push_back(std::move(s));
+    }
+  if (!cost.empty()) {
+    plot::PlotStyle style;
+    style.title = "wall time per frame against vertices";
+    style.x_label = "vertices";
+    style.y_label = "wall time per frame (s)";
+    style.line_width = 1.0;
+    const std::string path = (plots / "time_vs_vertices.png").string();
+    render::write_png(plot::line_plot(cost, style), path);
+    result.written.push_back(path);
   }
   for (const auto& scene : scenes) {
     auto& runs = by_scene[scene];

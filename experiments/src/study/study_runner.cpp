@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -150,6 +151,51 @@ std::string cell(const core::json& s, const Column& c) {
   return v->dump();
 }
 
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// With repeated variants: per (scene, variant) the median over its finished repeats of the time
+// per frame (with min and max) and of the mean vertex count.
+void write_repeat_medians(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir, std::ostream& md) {
+  std::vector<std::pair<std::string, std::string>> order;  // (scene, base variant), first seen
+  std::map<std::pair<std::string, std::string>, std::vector<core::json>> groups;
+  bool repeated = false;
+  for (const auto& st : statuses) {
+    repeated |= !st.run.base_variant.empty() && st.run.base_variant != st.run.variant;
+    const auto key = std::make_pair(fs::path(st.run.scene_file).stem().string(), st.run.base_variant);
+    if (!groups.count(key)) order.push_back(key);
+    auto& g = groups[key];
+    if (st.exit_code != 0) continue;
+    try {
+      g.push_back(load_run_summary((fs::path(out_dir) / "runs" / st.run.id).string()));
+    } catch (const Error&) {
+    }
+  }
+  if (!repeated) return;
+  md << "\n## Medians over repeats\n\n| variant | scene | runs | vertices_mean | s_per_frame_median | min | max |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  for (const auto& key : order) {
+    std::vector<double> t, v;
+    for (const auto& s : groups[key]) {
+      if (s.contains("s_per_frame_median") && s["s_per_frame_median"].is_number()) t.push_back(s["s_per_frame_median"]);
+      if (s.contains("vertices_mean") && s["vertices_mean"].is_number()) v.push_back(s["vertices_mean"]);
+    }
+    md << "| " << key.second << " | " << key.first << " | " << t.size() << " | ";
+    if (t.empty() || v.empty()) {
+      md << " | | | |\n";
+      continue;
+    }
+    std::ostringstream row;
+    row.precision(4);
+    row << median_of(v) << " | " << median_of(t) << " | " << *std::min_element(t.begin(), t.end()) << " | "
+        << *std::max_element(t.begin(), t.end()) << " |\n";
+    md << row.str();
+  }
+}
+
 }  // namespace
 
 void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir) {
@@ -181,6 +227,7 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
     csv << '\n';
     md << " |\n";
   }
+  write_repeat_medians(statuses, out_dir, md);
   core::write_file_atomic((fs::path(out_dir) / "summary.csv").string(), csv.str());
   core::write_file_atomic((fs::path(out_dir) / "summary.md").string(), md.str());
 }

@@ -77,11 +77,13 @@ std::vector<StudyRun> expand_study(const StudySpec& spec, const std::string& stu
       for (const auto& value : sw.values) variants.push_back({leaf + "=" + value_label(value), {{sw.key, value}}, false});
     }
 
-    for (const auto& v : variants) {
+    for (const auto& v : variants)
+      for (int rep = 1; rep <= spec.repeat; ++rep) {
       check_name(v.name);
       StudyRun r;
-      r.variant = v.name;
-      r.id = stem + "__" + v.name;
+      r.base_variant = v.name;
+      r.variant = spec.repeat > 1 ? v.name + "-r" + std::to_string(rep) : v.name;
+      r.id = stem + "__" + r.variant;
       r.scene_file = scene_path.string();
       r.uniform = v.uniform;
       r.scene = base;
@@ -103,7 +105,7 @@ std::vector<StudyRun> expand_study(const StudySpec& spec, const std::string& stu
       }
       if (!ids.insert(r.id).second) throw ConfigError("variants", "two variants are named '" + r.id + "'");
       runs.push_back(std::move(r));
-    }
+      }
   }
   return runs;
 }

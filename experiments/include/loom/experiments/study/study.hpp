@@ -30,6 +30,7 @@ struct StudySpec {
   bool ablate_criteria = false;     // one variant per sizing criterion switched off
   bool compare_combine = false;     // a variant combining criteria by sum instead of maximum
   bool uniform = false;             // the uniform fixed-mesh baseline
+  int repeat = 1;                   // runs of every variant (timings: medians over repeats)
   std::vector<VariantSpec> variants;
   std::vector<SweepSpec> sweeps;
 };
@@ -41,6 +42,7 @@ struct StudyRun {
   std::string scene_file;  // the original scene
   core::json scene;        // the variant's scene (mesh paths absolute)
   bool uniform = false;
+  std::string base_variant;  // the variant before its repeat suffix ("-r2"); = variant when repeat is 1
 };
 
 template <class V>
@@ -65,6 +67,7 @@ void visit(V& v, StudySpec& s) {
   v.field("ablate_criteria", s.ablate_criteria, "one variant per sizing criterion switched off");
   v.field("compare_combine", s.compare_combine, "a variant with combine = sum");
   v.field("uniform", s.uniform, "include the uniform fixed-mesh baseline");
+  v.field("repeat", s.repeat, core::Range::closed(1, 100), "", "runs of every variant (timing medians)");
   v.list("variants", s.variants, "explicit variants");
   v.list("sweeps", s.sweeps, "parameter sweeps");
   v.check(!s.scenes.empty() || !V::reading, "scenes", "a study needs at least one scene");
@@ -96,7 +99,8 @@ struct StudyRunStatus {
 std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const StudyOptions& opt,
                                       const std::function<void(const StudyRunStatus&, int done, int total)>& progress);
 
-// Writes DIR/summary.csv and DIR/summary.md (one row per run, first column `variant`).
+// Writes DIR/summary.csv and DIR/summary.md (one row per run, first column `variant`); with
+// repeated variants summary.md also holds a table of medians over the repeats.
 void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir);
 
 }  // namespace loom::experiments

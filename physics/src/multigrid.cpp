@@ -10,65 +10,11 @@
 
 namespace loom::physics {
 
-namespace {
-template <int B>
-void invert_diagonal_blocks(const SparseMatrixD& A, std::vector<double>& out) {
-  const int n = static_cast<int>(A.cols()) / B;
-  out.resize(static_cast<std::size_t>(n) * B * B);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Matrix<double, B, B> D = Eigen::Matrix<double, B, B>::Zero();
-    for (int c = 0; c < B; ++c)
-      for (SparseMatrixD::InnerIterator it(A, i * B + c); it; ++it) {
-        const Eigen::Index r = it.row() - i * B;
-        if (r >= 0 && r < B) D(r, c) = it.value();
-      }
-    Eigen::Map<Eigen::Matrix<double, B, B>>(out.data() + static_cast<std::size_t>(i) * B * B) = D.inverse();
-  }
-}
-
-// One block Gauss-Seidel sweep, x_i += A_ii⁻¹ (b - A x)_i node by node, forward or backward.
-// Row i of the symmetric A is read as its column i.
-template <int B>
-void gauss_seidel(const SparseMatrixD& A, const std::vector<double>& dinv, const Eigen::VectorXd& b,
-                  Eigen::VectorXd& x, bool forward) {
-  const int n = static_cast<int>(A.cols()) / B;
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const double* val = A.valuePtr();
-  for (int s = 0; s < n; ++s) {
-    const int i = forward ? s : n - 1 - s;
-    Eigen::Matrix<double, B, 1> r;
-    for (int c = 0; c < B; ++c) {
-      const int col = i * B + c;
-      // four partial sums: the dot product is latency-bound otherwise
-      double acc[4] = {0, 0, 0, 0};
-      int p = outer[col];
-      const int end = outer[col + 1];
-      for (; p + 3 < end; p += 4) {
-        acc[0] += val[p] * x[inner[p]];
-        acc[1] += val[p + 1] * x[inner[p + 1]];
-        acc[2] += val[p + 2] * x[inner[p + 2]];
-        acc[3] += val[p + 3] * x[inner[p + 3]];
-      }
-      for (; p < end; ++p) acc[0] += val[p] * x[inner[p]];
-      r[c] = b[col] - ((acc[0] + acc[1]) + (acc[2] + acc[3]));
-    }
-    x.segment<B>(i * B) += Eigen::Map<const Eigen::Matrix<double, B, B>>(dinv.data() + static_cast<std::size_t>(i) * B * B) * r;
-  }
-}
-
-void smooth(int block, const SparseMatrixD& A, const std::vector<double>& dinv, const Eigen::VectorXd& b,
-            Eigen::VectorXd& x, bool forward) {
-  if (block == 3) gauss_seidel<3>(A, dinv, b, x, forward);
-  else gauss_seidel<6>(A, dinv, b, x, forward);
-}
-}  // namespace
-
 void Multigrid::build_smoother(int l) {
   MultigridLevel& L = levels_[l];
-  if (L.block == 3) invert_diagonal_blocks<3>(level_matrix(l), L.diag_inverse);
-  else if (L.block == 6) invert_diagonal_blocks<6>(level_matrix(l), L.diag_inverse);
-  else throw SolverError("multigrid: unsupported block size " + std::to_string(L.block));
+  if (L.blocks.outer.empty()) L.blocks.build(level_matrix(l), L.block);
+  else L.blocks.fill(level_matrix(l));
+  L.blocks.invert_diagonal(L.diag_inverse);
 }
 
 void Multigrid::finish() {
@@ -100,13 +46,14 @@ void Multigrid::vcycle(int l) {
     return;
   }
   L.x.setZero(A.rows());
-  for (int s = 0; s < params_.smoother_sweeps; ++s) smooth(L.block, A, L.diag_inverse, L.b, L.x, true);
-  L.r = L.b - A.transpose() * L.x;  // = A x (symmetric); the transposed product gathers instead of scattering
+  for (int s = 0; s < params_.smoother_sweeps; ++s) L.blocks.gauss_seidel(L.diag_inverse, L.b, L.x, true);
+  L.blocks.multiply(L.x, L.r);
+  L.r = L.b - L.r;
   levels_[l + 1].b = L.P.transpose() * L.r;
   vcycle(l + 1);
   L.x += L.R.transpose() * levels_[l + 1].x;  // P x_c, as gathers
   // the adjoint of the pre-smoother keeps the cycle symmetric
-  for (int s = 0; s < params_.smoother_sweeps; ++s) smooth(L.block, A, L.diag_inverse, L.b, L.x, false);
+  for (int s = 0; s < params_.smoother_sweeps; ++s) L.blocks.gauss_seidel(L.diag_inverse, L.b, L.x, false);
 }
 
 void Multigrid::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) {

@@ -33,6 +33,22 @@ void validate(const MultigridParams& p);
 // Returns the aggregate of every node; `num_aggregates` receives their count.
 std::vector<int> aggregate_nodes(const SparseMatrixD& A, int block, double theta, int& num_aggregates);
 
+// A symmetric level operator by dense blocks of its nodes: block column i holds the blocks A_ji
+// of i's neighbours j (ascending, i included), so row i is read as Σ_j A_jiᵀ x_j.
+struct BlockMatrix {
+  int block = 3;
+  std::vector<int> outer, nodes;  // node i's neighbours in nodes[outer[i] .. outer[i + 1])
+  std::vector<double> values;     // block x block, column-major, per neighbour entry
+  std::vector<int> slot;          // value k of the sparse matrix -> its index in `values`
+  void build(const SparseMatrixD& A, int block_size);  // pattern, slots and values
+  void fill(const SparseMatrixD& A);                   // values of A (pattern of the last build)
+  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;  // y = A x
+  // one block Gauss-Seidel sweep x_i += A_ii⁻¹ (b - A x)_i, forward or backward over the nodes
+  void gauss_seidel(const std::vector<double>& dinv, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    bool forward) const;
+  void invert_diagonal(std::vector<double>& out) const;  // A_ii⁻¹ per node
+};
+
 struct MultigridLevel {
   int block = 3;                   // unknowns per node
   SparseMatrixD A;                 // the level operator (unused on level 0: the caller's matrix)
@@ -42,6 +58,7 @@ struct MultigridLevel {
   std::vector<int> dead;           // coarse dofs whose tentative column vanished (rank-deficient aggregate)
   std::vector<int> ap_outer, ap_inner;  // pattern of A P (column-major)
   std::vector<int> dead_slots;     // value slots of the dead dofs' diagonal in the next level's A
+  BlockMatrix blocks;              // the level operator by blocks (all levels but the coarsest)
   std::vector<double> diag_inverse;  // block x block inverse of each diagonal block (column-major)
   double spectral_radius = 0;      // estimated ρ(D⁻¹A)
   Eigen::VectorXd x, b, r;         // V-cycle work vectors
@@ -72,7 +89,7 @@ class Multigrid {
   // A_{l+1} = R_l A_l P_l, identity on the dead coarse dofs: patterns (setup), values (update)
   void galerkin_symbolic(int l);
   void galerkin_numeric(int l);
-  void build_smoother(int l);           // inverses of the diagonal blocks of A_l
+  void build_smoother(int l);           // A_l by blocks and the inverses of its diagonal blocks
   void finish();                        // smoothers of all levels, coarsest factorisation
   void vcycle(int l);
 

@@ -1,7 +1,8 @@
 // Google Benchmark: force + Hessian assembly and one full implicit step (METHOD.md §4) on
 // hanging sheets of about 1k, 10k and 100k vertices, with the growth exponent of the time per
 // call (CPU time: the machine is shared) between sizes, log(t2/t1) / log(n2/n1) (1 = linear),
-// printed after the table.
+// printed after the table. BM_StepMultigrid is CG with the smoothed-aggregation multigrid
+// preconditioner (physics/multigrid.hpp); it has a mid size too, 181² = 32761 vertices.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -114,10 +115,16 @@ class GrowthReporter : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::printf("\ngrowth exponents of CPU time, log(t2/t1)/log(n2/n1) (1 = linear):\n");
-    for (const auto& [family, pts] : points_)
-      for (std::size_t k = 1; k < pts.size(); ++k)
-        std::printf("  %-18s %7.0f -> %7.0f vertices: %.3f\n", family.c_str(), pts[k - 1].first, pts[k].first,
-                    std::log(pts[k].second / pts[k - 1].second) / std::log(pts[k].first / pts[k - 1].first));
+    // consecutive sizes, then (when a family has more than two sizes) its second size to its
+    // largest, i.e. 10k -> 100k vertices, the target
+    for (const auto& [family, pts] : points_) {
+      auto print = [&, f = family](const std::pair<double, double>& a, const std::pair<double, double>& b) {
+        std::printf("  %-18s %7.0f -> %7.0f vertices: %.3f\n", f.c_str(), a.first, b.first,
+                    std::log(b.second / a.second) / std::log(b.first / a.first));
+      };
+      for (std::size_t k = 1; k < pts.size(); ++k) print(pts[k - 1], pts[k]);
+      if (pts.size() > 3) print(pts[1], pts.back());
+    }
   }
 
  private:

@@ -40,13 +40,11 @@ void Multigrid::update(const SparseMatrixD& A) {
 
 void Multigrid::vcycle(int l) {
   MultigridLevel& L = levels_[l];
-  const SparseMatrixD& A = level_matrix(l);
   if (l + 1 == num_levels()) {
     L.x = coarse_solver_.solve(L.b);
     return;
   }
-  L.x.setZero(A.rows());
-  for (int s = 0; s < params_.smoother_sweeps; ++s) L.blocks.gauss_seidel(L.diag_inverse, L.b, L.x, true);
+  for (int s = 0; s < params_.smoother_sweeps; ++s) L.blocks.gauss_seidel(L.diag_inverse, L.b, L.x, true, s == 0);
   L.blocks.multiply(L.x, L.r);
   L.r = L.b - L.r;
   levels_[l + 1].b = L.P.transpose() * L.r;

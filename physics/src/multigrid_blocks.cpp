@@ -30,12 +30,18 @@ void multiply_blocks(const BlockMatrix& M, const Eigen::VectorXd& x, Eigen::Vect
 
 template <int B>
 void gauss_seidel_blocks(const BlockMatrix& M, const std::vector<double>& dinv, const Eigen::VectorXd& b,
-                         Eigen::VectorXd& x, bool forward) {
+                         Eigen::VectorXd& x, bool forward, bool from_zero) {
   const int n = static_cast<int>(M.outer.size()) - 1;
+  if (from_zero) x.setZero(static_cast<Eigen::Index>(n) * B);
   for (int s = 0; s < n; ++s) {
     const int i = forward ? s : n - 1 - s;
     Eigen::Matrix<double, B, 1> r = b.segment<B>(static_cast<Eigen::Index>(i) * B);
-    for (int p = M.outer[i]; p < M.outer[i + 1]; ++p)
+    // from zero, the nodes not yet visited contribute nothing (neighbours are ascending)
+    const int end = from_zero && forward ? static_cast<int>(std::upper_bound(M.nodes.data() + M.outer[i],
+                                                                             M.nodes.data() + M.outer[i + 1], i) -
+                                                            M.nodes.data())
+                                         : M.outer[i + 1];
+    for (int p = M.outer[i]; p < end; ++p)
       r.noalias() -= Eigen::Map<const Block<B>>(M.values.data() + static_cast<std::size_t>(p) * B * B).transpose() *
                      x.segment<B>(static_cast<Eigen::Index>(M.nodes[p]) * B);
     x.segment<B>(static_cast<Eigen::Index>(i) * B) +=
@@ -105,9 +111,9 @@ void BlockMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
 }
 
 void BlockMatrix::gauss_seidel(const std::vector<double>& dinv, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                               bool forward) const {
-  if (block == 3) gauss_seidel_blocks<3>(*this, dinv, b, x, forward);
-  else gauss_seidel_blocks<6>(*this, dinv, b, x, forward);
+                               bool forward, bool from_zero) const {
+  if (block == 3) gauss_seidel_blocks<3>(*this, dinv, b, x, forward, from_zero);
+  else gauss_seidel_blocks<6>(*this, dinv, b, x, forward, from_zero);
 }
 
 void BlockMatrix::invert_diagonal(std::vector<double>& out) const {

@@ -1,6 +1,7 @@
 // Smoothed-aggregation multigrid: the Galerkin coarse operator A_c = R A P (R = Pᵀ) with the
 // patterns of A P and A_c computed once per setup and only the values recomputed per update
-// (physics/multigrid.hpp). Column j of A P is accumulated densely and immediately restricted.
+// (physics/multigrid.hpp). Column j of A P is accumulated densely and immediately restricted to
+// the upper triangle of column j of A_c; the lower triangle is mirrored.
 #include <algorithm>
 
 #include "loom/physics/multigrid.hpp"
@@ -53,6 +54,19 @@ void Multigrid::galerkin_symbolic(int l) {
   SparseMatrixD& Ac = levels_[l + 1].A;
   Ac = Eigen::Map<const SparseMatrixD>(nc, nc, static_cast<Eigen::Index>(inner.size()), outer.data(),
                                        inner.data(), zeros.data());
+  // A_c is symmetric: the numeric pass computes its upper triangle and mirrors the lower one
+  L.mirror_to.clear();
+  L.mirror_from.clear();
+  for (int j = 0; j < nc; ++j)
+    for (int c = Ac.outerIndexPtr()[j]; c < Ac.outerIndexPtr()[j + 1]; ++c) {
+      const int i = Ac.innerIndexPtr()[c];
+      if (i <= j) continue;
+      const int* b = Ac.innerIndexPtr() + Ac.outerIndexPtr()[i];
+      const int* e = Ac.innerIndexPtr() + Ac.outerIndexPtr()[i + 1];
+      const int* m = std::lower_bound(b, e, j);  // the pattern is symmetric: (j, i) exists
+      L.mirror_to.push_back(c);
+      L.mirror_from.push_back(static_cast<int>(m - Ac.innerIndexPtr()));
+    }
   L.dead_slots.clear();
   for (int d : L.dead) {
     const int* b = Ac.innerIndexPtr() + Ac.outerIndexPtr()[d];
@@ -84,19 +98,20 @@ void Multigrid::galerkin_numeric(int l) {
       const double pv = p.value();
       for (int q = a_outer[col]; q < a_outer[col + 1]; ++q) w[a_inner[q]] += a_val[q] * pv;
     }
-    // wc = R w, clearing w on the way
+    // wc = (R w)_i for i <= j (rows of R ascending), clearing w on the way
     for (int p = L.ap_outer[j]; p < L.ap_outer[j + 1]; ++p) {
       const int k = L.ap_inner[p];
       const double v = w[k];
       w[k] = 0.0;
       if (v == 0.0) continue;
-      for (int q = r_outer[k]; q < r_outer[k + 1]; ++q) wc[r_inner[q]] += r_val[q] * v;
+      for (int q = r_outer[k]; q < r_outer[k + 1] && r_inner[q] <= j; ++q) wc[r_inner[q]] += r_val[q] * v;
     }
-    for (int c = c_outer[j]; c < c_outer[j + 1]; ++c) {
+    for (int c = c_outer[j]; c < c_outer[j + 1] && c_inner[c] <= j; ++c) {
       c_val[c] = wc[c_inner[c]];
       wc[c_inner[c]] = 0.0;
     }
   }
+  for (std::size_t m = 0; m < L.mirror_to.size(); ++m) c_val[L.mirror_to[m]] = c_val[L.mirror_from[m]];
   for (int s : L.dead_slots) c_val[s] += 1.0;  // the dead dofs' rows and columns vanish: identity
 }
 

@@ -43,9 +43,10 @@ struct BlockMatrix {
   void build(const SparseMatrixD& A, int block_size);  // pattern, slots and values
   void fill(const SparseMatrixD& A);                   // values of A (pattern of the last build)
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;  // y = A x
-  // one block Gauss-Seidel sweep x_i += A_ii⁻¹ (b - A x)_i, forward or backward over the nodes
+  // one block Gauss-Seidel sweep x_i += A_ii⁻¹ (b - A x)_i, forward or backward over the nodes;
+  // from_zero: x starts at zero (set here), which spares the not yet visited neighbours
   void gauss_seidel(const std::vector<double>& dinv, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                    bool forward) const;
+                    bool forward, bool from_zero = false) const;
   void invert_diagonal(std::vector<double>& out) const;  // A_ii⁻¹ per node
 };
 
@@ -58,6 +59,7 @@ struct MultigridLevel {
   std::vector<int> dead;           // coarse dofs whose tentative column vanished (rank-deficient aggregate)
   std::vector<int> ap_outer, ap_inner;  // pattern of A P (column-major)
   std::vector<int> dead_slots;     // value slots of the dead dofs' diagonal in the next level's A
+  std::vector<int> mirror_to, mirror_from;  // next level's A: lower-triangle slot <- its upper twin
   BlockMatrix blocks;              // the level operator by blocks (all levels but the coarsest)
   std::vector<double> diag_inverse;  // block x block inverse of each diagonal block (column-major)
   double spectral_radius = 0;      // estimated ρ(D⁻¹A)

@@ -306,3 +306,39 @@ TEST(Multigrid, BadParametersNameTheKey) {
   p.prolongator_damping = 0;
   EXPECT_THROW(Multigrid{p}, loom::ConfigError);
 }
+
+// A system at or below coarse_size is a single level: the preconditioner is the exact solve.
+TEST(Multigrid, SmallSystemIsOneExactLevel) {
+  const auto seed = loom::test::test_seed(3104);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  SheetSystem sys(6);
+  MultigridParams p;
+  p.coarse_size = static_cast<int>(sys.A().rows());
+  Multigrid mg(p);
+  mg.setup(sys.A(), sys.state.x);
+  ASSERT_EQ(mg.num_levels(), 1);
+  const Eigen::VectorXd b = random_vector(sys.A().rows(), rng);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+  const PcgResult r = pcg_solve(sys.A(), b, x, mg, 1e-10, 10);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+}
+
+// A new sparsity pattern (another mesh) rebuilds the hierarchy: the steps still match Cholesky.
+TEST(Multigrid, IntegratorRebuildsTheHierarchyWhenThePatternChanges) {
+  IntegratorParams ip;
+  ip.linear_solver = LinearSolver::ConjugateGradient;
+  ip.cg_preconditioner = CgPreconditioner::Multigrid;
+  ip.cg_tolerance = 1e-12;
+  ip.multigrid.coarse_size = 30;
+  Integrator mg(ip);
+  for (int cells : {12, 9, 12}) {
+    SheetSystem a(cells), b(cells);
+    a.inputs.step_index = b.inputs.step_index = 3;
+    const StepReport r = mg.step(a.state, a.inputs);
+    b.integ.step(b.state, b.inputs);
+    EXPECT_TRUE(r.pattern_rebuilt) << cells;
+    EXPECT_LT((a.state.x - b.state.x).norm(), 1e-8) << cells;
+  }
+}

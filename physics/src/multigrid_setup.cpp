@@ -246,7 +246,7 @@ void Multigrid::setup(const SparseMatrixD& A, const MatX3& positions) {
     next.block = k;
     next.nullspace = std::move(Bc);
     levels_.push_back(std::move(next));
-    levels_[l + 1].A = galerkin(l);
+    galerkin_symbolic(l);
   }
   finish();
 }

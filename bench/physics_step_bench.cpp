@@ -13,6 +13,7 @@
 #include "loom/core/sheet.hpp"
 #include "loom/physics/assembly.hpp"
 #include "loom/physics/integrator.hpp"
+#include "loom/physics/multigrid.hpp"
 #include "loom/physics/soup_arrays.hpp"
 
 using namespace loom;
@@ -92,12 +93,31 @@ void BM_StepMultigrid(benchmark::State& st) {
   step_benchmark(st, physics::LinearSolver::ConjugateGradient, physics::CgPreconditioner::Multigrid);
 }
 
+// The multigrid hierarchy's setup (aggregation, prolongators, Galerkin patterns), paid once per
+// sparsity pattern, i.e. after every remesh; the steps above exclude it like Cholesky's analysis.
+void BM_MultigridSetup(benchmark::State& st) {
+  HangingSheet& hs = sheet(static_cast<int>(st.range(0)));
+  physics::Integrator integ;
+  physics::State s = hs.state;
+  integ.step(s, hs.inputs);
+  const Eigen::SparseMatrix<double>& A = integ.system().matrix();
+  physics::Multigrid mg;
+  for (auto _ : st) {
+    mg.setup(A, s.x);
+    benchmark::DoNotOptimize(mg.num_levels());
+  }
+  st.counters["vertices"] = s.num_vertices();
+  st.counters["levels"] = mg.num_levels();
+  st.counters["operator_complexity"] = mg.operator_complexity();
+}
+
 // 32² = 1024, 100² = 10000, 316² = 99856 vertices
 BENCHMARK(BM_Assembly)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCG)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCGJacobi)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(99)->Arg(180)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MultigridSetup)->Arg(31)->Arg(99)->Arg(180)->Unit(benchmark::kMillisecond);
 
 // Console output plus the growth exponents between consecutive sizes of each benchmark.
 class GrowthReporter : public benchmark::ConsoleReporter {

@@ -1,6 +1,7 @@
 // The plotting module: ticks, line plots and histograms as images, telemetry reading.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -170,4 +171,18 @@ TEST(PlotTelemetry, ReadsRowsSeriesAndPhasesAndNamesBadLines) {
   loom::test::write_text(dir, "arr.jsonl", "[1, 2]\n");
   EXPECT_THROW(read_telemetry(dir + "/arr.jsonl"), loom::ParseError);
   EXPECT_THROW(read_telemetry(dir + "/missing.jsonl"), loom::ParseError);
+}
+
+// A study plots up to about ten variants per scene: the first twelve series colours differ
+// pairwise (by at least 0.15 in some channel), then the palette repeats.
+TEST(Plot, SeriesColoursAreDistinctForTwelveSeries) {
+  for (int i = 0; i < 12; ++i) {
+    for (int j = i + 1; j < 12; ++j) {
+      const Colour a = series_colour(i), b = series_colour(j);
+      const double d = std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+      EXPECT_GT(d, 0.15) << "series " << i << " and " << j;
+    }
+  }
+  EXPECT_EQ(series_colour(12).r, series_colour(0).r);
+  EXPECT_EQ(series_colour(-1).g, series_colour(11).g);
 }

@@ -48,9 +48,11 @@ std::string format_tick(double v, double step) {
 }
 
 Colour series_colour(int i) {
-  static const Colour palette[8] = {{0.12, 0.47, 0.71}, {0.89, 0.35, 0.05}, {0.17, 0.63, 0.17}, {0.84, 0.15, 0.16},
-                                    {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29}, {0.89, 0.47, 0.76}, {0.5, 0.5, 0.5}};
-  return palette[((i % 8) + 8) % 8];
+  // Twelve distinguishable colours (a study has up to about ten variants per scene).
+  static const Colour palette[12] = {{0.12, 0.47, 0.71}, {0.89, 0.35, 0.05}, {0.17, 0.63, 0.17}, {0.84, 0.15, 0.16},
+                                     {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29}, {0.89, 0.47, 0.76}, {0.5, 0.5, 0.5},
+                                     {0.74, 0.74, 0.13}, {0.09, 0.75, 0.81}, {0.0, 0.0, 0.0}, {0.99, 0.75, 0.44}};
+  return palette[((i % 12) + 12) % 12];
 }
 
 namespace detail {

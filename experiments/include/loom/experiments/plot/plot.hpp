@@ -49,7 +49,7 @@ Image histogram_plot(const std::vector<Histogram>& hists, const HistogramStyle& 
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 // A tick label with as many decimals as the step needs ("0.25", "1500", "2e+06").
 std::string format_tick(double value, double step);
-// Distinct colours for series 0, 1, 2, ... (cycling after 8).
+// Distinct colours for series 0, 1, 2, ... (cycling after 12).
 Colour series_colour(int i);
 
 }  // namespace loom::experiments::plot

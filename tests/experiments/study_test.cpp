@@ -250,3 +250,26 @@ TEST(StudyPlots, FrameMinAngles) {
   EXPECT_NEAR(a.world[0], std::atan(0.5) * 180 / M_PI, 1e-9);
   EXPECT_THROW(frame_min_angles(dir + "/missing.obj"), loom::Error);
 }
+
+// loom compare: two runs' summaries side by side with ratios, one row per phase share present.
+TEST(Compare, TwoRunsSideBySide) {
+  std::string dir = test::temp_dir();
+  auto write_run = [&](const std::string& name, int vertices, double wall) {
+    fs::create_directories(dir + "/" + name);
+    std::ofstream t(dir + "/" + name + "/telemetry.jsonl");
+    for (int f = 0; f < 3; ++f)
+      t << "{\"frame\": " << f << ", \"time\": " << f << ", \"faces\": " << 2 * vertices << ", \"vertices\": " << vertices
+        << ", \"wall_s\": " << (f ? wall : 0.0) << ", \"phases\": {\"remeshing\": " << (f ? 0.1 * wall : 0.0)
+        << ", \"linear_solve\": " << (f ? 0.9 * wall : 0.0) << "}, \"penetrations\": 0}\n";
+  };
+  write_run("adaptive", 1000, 2.0);
+  write_run("uniform", 8000, 16.0);
+  const auto r = test::run_loom("compare " + dir + "/adaptive " + dir + "/uniform");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("vertices (mean)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0.125"), std::string::npos) << "vertex and time ratios A/B\n" << r.out;
+  EXPECT_NE(r.out.find("linear_solve share"), std::string::npos) << r.out;
+  const auto bad = test::run_loom("compare " + dir + "/adaptive");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("usage: loom compare"), std::string::npos) << bad.out;
+}

@@ -95,8 +95,17 @@ int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::os
                            {"faces (mean)", "faces_mean", false},
                            {"s per frame (median)", "s_per_frame_median", false},
                            {"wall s (total)", "wall_s", false},
-                           {"remeshing share", "remeshing", true},
-                           {"physics share", "physics", true}};
+                           {"remeshing share", "remeshing", true}};
+  // The share of every other phase either run recorded (assembly, linear_solve, collisions, ...).
+  std::vector<std::string> phases;
+  for (const core::json* s : {&a, &b})
+    if (s->contains("phase_shares") && (*s)["phase_shares"].is_object())
+      for (auto it = (*s)["phase_shares"].begin(); it != (*s)["phase_shares"].end(); ++it)
+        if (it.key() != "remeshing" && std::find(phases.begin(), phases.end(), it.key()) == phases.end())
+          phases.push_back(it.key());
+  std::vector<std::string> labels;
+  for (const auto& ph : phases) labels.push_back(ph + " share");
+  for (std::size_t k = 0; k < phases.size(); ++k) rows.push_back({labels[k].c_str(), phases[k], true});
   for (const auto& q : quality_keys()) rows.push_back({q.summary_key, std::string(q.summary_key) + "_median", false});
   rows.push_back({"penetrations", "penetrations_total", false});
   auto value = [](const core::json& s, const Row& r) -> core::json {

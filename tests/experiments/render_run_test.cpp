@@ -162,13 +162,25 @@ TEST(RenderRun, FittingOnTheClothAloneIgnoresAHugeObstacle) {
   const std::string dir = make_run(2);
   // A floor 100 m wide under the sheet: framed on everything, the sheet shrinks to a few pixels.
   loom::test::write_text(dir + "/frames", "obstacle_1_00000.obj", box_obj(-50, -50, -1, 50, 50, -0.9));
-  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage").exit_code, 0);
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage --fit all").exit_code, 0);
   const Census all = census(read_png(dir + "/render/00000.png"), 660);
   ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage --fit cloth").exit_code, 0);
   const Census cloth = census(read_png(dir + "/render/00000.png"), 660);
   EXPECT_GT(cloth.xmax - cloth.xmin, 300);  // the sheet fills the view
   EXPECT_GT(cloth.coloured, 20 * all.coloured);
   EXPECT_GT(all.coloured, 0);  // still visible, just small
+  // The default (auto) frames the cloth when the scene is far larger than it...
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage").exit_code, 0);
+  EXPECT_EQ(census(read_png(dir + "/render/00000.png"), 660).coloured, cloth.coloured);
+  // ...and everything when the obstacles are of the cloth's size (the run's own 0.2 m box).
+  fs::remove(dir + "/frames/obstacle_1_00000.obj");
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage").exit_code, 0);
+  const Census near = census(read_png(dir + "/render/00000.png"), 660);
+  ASSERT_EQ(run_loom("render " + dir + " --frames 0 --no-montage --fit all").exit_code, 0);
+  EXPECT_EQ(census(read_png(dir + "/render/00000.png"), 660).coloured, near.coloured);
+  const auto bad = run_loom("render " + dir + " --frames 0 --fit most");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("--fit: expected 'auto', 'cloth' or 'all'"), std::string::npos) << bad.out;
 }
 
 TEST(RenderRun, ColourScaleDecidesBlueOrRed) {
@@ -217,7 +229,7 @@ TEST(RenderRun, ErrorsAreClearAndNeverCrash) {
   expect_error("render " + dir + " --view 0,0,0", "must not be zero");
   expect_error("render " + dir + " --view 1,2", "expected x,y,z");
   expect_error("render " + dir + " --colour red", "unknown option");
-  expect_error("render " + dir + " --fit floor", "--fit: expected 'cloth' or 'all'");
+  expect_error("render " + dir + " --fit floor", "--fit: expected 'auto', 'cloth' or 'all'");
   // A malformed frame names its file and line; nothing is half-written for it.
   loom::test::write_text(dir + "/frames", "00002.obj", "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
   expect_error("render " + dir + " --frames 2", "00002.obj:3");

@@ -57,7 +57,7 @@ std::pair<int, int> parse_size(const std::string& s, const std::string& flag) {
 int cmd_render(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   const std::string usage =
       "usage: loom render RUN_DIR [--frames K,...] [--count N] [--size WxH] [--tile WxH] [--view x,y,z] [--wire] "
-      "[--size-range MIN,MAX] [--fit cloth|all] [--no-montage] [--no-plots]";
+      "[--size-range MIN,MAX] [--fit auto|cloth|all] [--no-montage] [--no-plots]";
   Args args(argv, {{"frames", true}, {"count", true}, {"size", true}, {"tile", true}, {"view", true},
                    {"wire", false}, {"size-range", true}, {"no-montage", false}, {"no-plots", false}, {"fit", true}});
   if (args.positional().size() != 1) throw Error(usage);
@@ -86,9 +86,12 @@ int cmd_render(const std::vector<std::string>& argv, std::ostream& out, std::ost
     if (!(lo > 0 && hi > lo)) throw Error("--size-range: need 0 < MIN < MAX, got '" + args.get("size-range") + "'");
     opt.size_range = std::make_pair(lo, hi);
   }
-  const std::string fit = args.get("fit", "all");
-  if (fit != "all" && fit != "cloth") throw Error("--fit: expected 'cloth' or 'all', got '" + fit + "'");
-  opt.fit_cloth_only = fit == "cloth";
+  const std::string fit = args.get("fit", "auto");
+  if (fit != "all" && fit != "cloth" && fit != "auto")
+    throw Error("--fit: expected 'auto', 'cloth' or 'all', got '" + fit + "'");
+  opt.fit = fit == "all" ? render::RenderRunOptions::Fit::All
+            : fit == "cloth" ? render::RenderRunOptions::Fit::Cloth
+                             : render::RenderRunOptions::Fit::Auto;
   opt.params.wireframe = args.has("wire");
   opt.montage = !args.has("no-montage");
 

@@ -45,7 +45,13 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
   // Load everything first so a malformed frame fails before any image is written.
   std::vector<FrameGeometry> geometry;
   for (int f : r.frames) geometry.push_back(load_frame(index, f));
-  const Bounds framing = run_bounds(index, opt.fit_cloth_only);
+  const Bounds cloth_box = run_bounds(index, true);
+  Bounds framing = cloth_box;
+  if (opt.fit != RenderRunOptions::Fit::Cloth) {
+    const Bounds all = run_bounds(index, false);
+    const double ratio = (all.hi - all.lo).norm() / std::max((cloth_box.hi - cloth_box.lo).norm(), 1e-300);
+    if (opt.fit == RenderRunOptions::Fit::All || ratio <= opt.auto_fit_ratio) framing = all;
+  }
   const RunHints hints = read_run_hints(run_dir);
 
   RenderParams p = opt.params;

@@ -20,7 +20,12 @@ struct RenderRunOptions {
   int tile_width = 0;           // montage tile size; 0: half the frame size
   int tile_height = 0;
   bool montage = true;
-  bool fit_cloth_only = false;  // frame the camera on the cloth alone (large floors, tables)
+  // Camera framing: on everything, on the cloth alone, or (Auto) on everything unless the whole
+  // scene's bounding-box diagonal exceeds `auto_fit_ratio` x the cloth's (large floors), then
+  // on the cloth.
+  enum class Fit { All, Cloth, Auto };
+  Fit fit = Fit::Auto;
+  double auto_fit_ratio = 4.0;
   std::optional<std::pair<double, double>> size_range;  // colour scale override, m
   // Called with (0, total) once the frames are chosen, then after each image (frames, then the
   // montage tiles) with (done, total); may be empty.

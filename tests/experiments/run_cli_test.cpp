@@ -69,6 +69,17 @@ TEST(RunCli, WritesConfigFramesAndTelemetry) {
     EXPECT_EQ(tel[f]["vertices"], 441);
     EXPECT_EQ(tel[f]["faces"], 800);
     EXPECT_TRUE(tel[f]["phases"].is_object());
+    if (f == 0) continue;
+    // Every phase of the loop is timed, and together they account for no more than the frame.
+    double sum = 0;
+    for (const char* p : {"assembly", "linear_solve", "strain_limiting", "remeshing", "collisions", "separation",
+                          "measurement", "output"}) {
+      ASSERT_TRUE(tel[f]["phases"].contains(p)) << "frame " << f << " lacks phase " << p;
+      EXPECT_GE(tel[f]["phases"][p].get<double>(), 0.0) << p;
+      sum += tel[f]["phases"][p].get<double>();
+    }
+    EXPECT_LE(sum, tel[f]["wall_s"].get<double>() + 1e-6) << "frame " << f;
+    EXPECT_GT(tel[f]["phases"]["output"].get<double>(), 0.0) << "the frame's files were written";
   }
   EXPECT_GT(tel[3]["kinetic_energy"].get<double>(), 0.0) << "the sheet should be falling into its hang";
   EXPECT_GT(tel[3]["elastic_energy"].get<double>(), 0.0);

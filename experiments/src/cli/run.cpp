@@ -1,4 +1,5 @@
 // loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]: the adaptive simulation loop.
+#include <chrono>
 #include <ostream>
 
 #include "loom/core/errors.hpp"
@@ -36,9 +37,14 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     return 1;
   }
   sim.set_frame_hook([&](Simulation& s, int) {
+    using Clock = std::chrono::steady_clock;
     remeshing.frame(s, s.time());
+    auto t0 = Clock::now();
     collisions.count_penetrations(s, s.time());
+    s.add_hook_seconds("collisions", std::chrono::duration<double>(Clock::now() - t0).count());
+    t0 = Clock::now();
     remeshing.measure(s);
+    s.add_hook_seconds("measurement", std::chrono::duration<double>(Clock::now() - t0).count());
   });
   FrameTelemetry first = sim.snapshot();
   collisions.count_penetrations(sim, 0.0);
@@ -61,8 +67,14 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
           << sim.frame() << " are in " << output.dir() << "/frames)\n";
       return 1;
     }
-    output.write_frame(sim, t);
+    // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its wall time).
+    const auto t_out = std::chrono::steady_clock::now();
+    output.write_meshes(sim, t.frame);
     collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
+    const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count();
+    t.phases.emplace_back("output", out_s);
+    t.wall_s += out_s;
+    output.write_telemetry(t);
     if (!quiet) progress.update(f);
   }
   if (!quiet) progress.finish();

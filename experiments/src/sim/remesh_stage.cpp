@@ -1,5 +1,7 @@
 #include "loom/experiments/sim/remesh_stage.hpp"
 
+#include <chrono>
+
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
 #include "loom/experiments/sim/mesh_obstacle_query.hpp"
@@ -116,9 +118,14 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
+  auto t0 = std::chrono::steady_clock::now();
   if (scene_.collision.enabled) counts[3] += separate_from_obstacles(mesh, queries);
+  double separation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sim.resync_from_mesh(c);
+  t0 = std::chrono::steady_clock::now();
   if (scene_.collision.enabled) separate_face_pairs(sim, c, t, before);
+  separation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sim.add_hook_seconds("separation", separation_s);
 }
 
 // METHOD.md §3, separation after remeshing, for intersecting face pairs, on the resynced state.

@@ -29,12 +29,20 @@ std::string RunOutput::frame_name(int frame, int cloth) {
   return buf;
 }
 
-void RunOutput::write_frame(const Simulation& sim, const FrameTelemetry& tel) {
+void RunOutput::write_meshes(const Simulation& sim, int frame) {
   for (int c = 0; c < sim.num_cloths(); ++c)
-    core::write_obj(sim.mesh(c), (fs::path(dir_) / "frames" / frame_name(tel.frame, c)).string(),
+    core::write_obj(sim.mesh(c), (fs::path(dir_) / "frames" / frame_name(frame, c)).string(),
                     sim.scene().cloths[c].uv_scale);
+}
+
+void RunOutput::write_telemetry(const FrameTelemetry& tel) {
   telemetry_ << tel.to_json().dump() << "\n";
   telemetry_.flush();
+}
+
+void RunOutput::write_frame(const Simulation& sim, const FrameTelemetry& tel) {
+  write_meshes(sim, tel.frame);
+  write_telemetry(tel);
 }
 
 void RunOutput::write_failure(Simulation& sim, const std::string& message) {

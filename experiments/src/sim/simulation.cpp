@@ -1,6 +1,7 @@
 // The simulation loop: handles, implicit steps, the per-frame hook, telemetry (CGAL-free).
 #include "loom/experiments/sim/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 
@@ -16,7 +17,8 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Phase names, in the order telemetry lists them.
-const char* const kPhases[] = {"assembly", "linear_solve", "strain_limiting", "remeshing", "collisions"};
+const char* const kPhases[] = {"assembly", "linear_solve", "strain_limiting", "remeshing", "collisions", "separation", "measurement"};
+constexpr int kNumPhases = 7;
 }  // namespace
 
 core::json FrameTelemetry::to_json() const {
@@ -184,17 +186,29 @@ void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, dou
   ++steps_;
 }
 
+void Simulation::add_hook_seconds(const std::string& phase, double s) {
+  if (phase == "separation") hook_split_[0] += s;
+  else if (phase == "collisions") hook_split_[1] += s;
+  else if (phase == "measurement") hook_split_[2] += s;
+  else throw Error("add_hook_seconds: unknown phase '" + phase + "' (separation, collisions, measurement)");
+}
+
 FrameTelemetry Simulation::advance_frame() {
   const auto t_frame = Clock::now();
-  double phase[5] = {0, 0, 0, 0, 0};
+  double phase[kNumPhases] = {0, 0, 0, 0, 0, 0, 0};
   FrameTelemetry tel;
   extra_ = core::json::object();
+  for (double& h : hook_split_) h = 0;
   const double dt = scene_.frame_time / scene_.frame_steps;
   for (int s = 0; s < scene_.frame_steps; ++s) step_all(dt, scene_.collision.dt_halvings, tel, phase);
   ++frame_;
   const auto t_hook = Clock::now();
   if (hook_) hook_(*this, frame_);
-  phase[3] = seconds_since(t_hook);
+  const double hook_s = seconds_since(t_hook);
+  phase[4] += hook_split_[1];
+  phase[5] = hook_split_[0];
+  phase[6] = hook_split_[2];
+  phase[3] = std::max(hook_s - hook_split_[0] - hook_split_[1] - hook_split_[2], 0.0);
   sync_meshes();
   FrameTelemetry snap = snapshot();
   snap.linear_iterations = tel.linear_iterations;
@@ -202,7 +216,7 @@ FrameTelemetry Simulation::advance_frame() {
   snap.constraint_inner_iterations = tel.constraint_inner_iterations;
   snap.dt_halvings = tel.dt_halvings;
   snap.phases.clear();
-  for (int k = 0; k < 5; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);
+  for (int k = 0; k < kNumPhases; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);
   snap.extra = extra_;
   snap.wall_s = seconds_since(t_frame);
   return snap;

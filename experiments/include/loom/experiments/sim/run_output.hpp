@@ -16,6 +16,9 @@ class RunOutput {
   // Creates DIR and DIR/frames, writes config.json, truncates telemetry.jsonl. Throws loom::Error
   // when the folder cannot be written.
   RunOutput(const std::string& dir, const Scene& resolved_scene);
+  // The cloth files of a frame (DIR/frames/NNNNN.obj), then its telemetry line; write_frame does both.
+  void write_meshes(const Simulation& sim, int frame);
+  void write_telemetry(const FrameTelemetry& telemetry);
   void write_frame(const Simulation& sim, const FrameTelemetry& telemetry);
   void write_failure(Simulation& sim, const std::string& message);
   const std::string& dir() const { return dir_; }

@@ -69,6 +69,10 @@ class Simulation {
   void set_pre_step_hook(PreStepHook hook) { pre_step_hook_ = std::move(hook); }
   // Telemetry keys for the current frame, added by hooks; merged into the frame's telemetry.
   core::json& telemetry_extra() { return extra_; }
+  // Seconds of the frame hook that belong to another phase than `remeshing` (the hook's total):
+  // "separation" (after remeshing), "collisions" (penetration counting), "measurement"
+  // (quality and the invariant checker). Throws loom::Error for any other name.
+  void add_hook_seconds(const std::string& phase, double s);
 
   // Runs frame_steps time steps, the hook, and synchronises the meshes. Throws SolverError
   // ("frame F, step N: ..."); the states then hold the last good step.
@@ -111,6 +115,7 @@ class Simulation {
   StepHook step_hook_;
   PreStepHook pre_step_hook_;
   core::json extra_ = core::json::object();
+  double hook_split_[3] = {0, 0, 0};  // separation, collisions, measurement within the hook
   int frame_ = 0;
   double time_ = 0;
   long steps_ = 0;

@@ -85,7 +85,7 @@ int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::os
   const std::string a_dir = args.positional()[0], b_dir = args.positional()[1];
   core::json a = load_run_summary(a_dir), b = load_run_summary(b_dir);
   struct Row {
-    const char* label;
+    std::string label;
     std::string key;
     bool share;
   };
@@ -103,9 +103,7 @@ int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::os
       for (auto it = (*s)["phase_shares"].begin(); it != (*s)["phase_shares"].end(); ++it)
         if (it.key() != "remeshing" && std::find(phases.begin(), phases.end(), it.key()) == phases.end())
           phases.push_back(it.key());
-  std::vector<std::string> labels;
-  for (const auto& ph : phases) labels.push_back(ph + " share");
-  for (std::size_t k = 0; k < phases.size(); ++k) rows.push_back({labels[k].c_str(), phases[k], true});
+  for (const auto& ph : phases) rows.push_back({ph + " share", ph, true});
   for (const auto& q : quality_keys()) rows.push_back({q.summary_key, std::string(q.summary_key) + "_median", false});
   rows.push_back({"penetrations", "penetrations_total", false});
   auto value = [](const core::json& s, const Row& r) -> core::json {

@@ -48,7 +48,9 @@ RenderRunResult render_run(const std::string& run_dir, const RenderRunOptions& o
   const Bounds cloth_box = run_bounds(index, true);
   Bounds framing = cloth_box;
   if (opt.fit != RenderRunOptions::Fit::Cloth) {
-    const Bounds all = run_bounds(index, false);
+    Bounds all = cloth_box;  // plus every obstacle file (the cloth files are not scanned again)
+    for (int f : index.frames)
+      for (const auto& path : obstacle_frame_paths(index, f)) all.add(scan_obj_bounds(path));
     const double ratio = (all.hi - all.lo).norm() / std::max((cloth_box.hi - cloth_box.lo).norm(), 1e-300);
     if (opt.fit == RenderRunOptions::Fit::All || ratio <= opt.auto_fit_ratio) framing = all;
   }

@@ -131,7 +131,7 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
 // METHOD.md §3, separation after remeshing, for intersecting face pairs, on the resynced state.
 void RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before) {
   physics::State& s = sim.state(c);
-  physics::response::SeparationParams params = separation_;
+  physics::response::SeparationParams params;
   params.projection_thickness = scene_.collision.projection_thickness;
   params.self_collisions = scene_.collision.self_collisions;
   params.rounds = scene_.collision.separation_rounds;

@@ -43,13 +43,14 @@ std::vector<core::json> read_telemetry(const std::string& path) {
   return out;
 }
 
-namespace {
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   std::size_t m = v.size() / 2;
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
+
+namespace {
 double num(const core::json& r, const char* key, double fallback = 0.0) {
   auto it = r.find(key);
   return it != r.end() && it->is_number() ? it->get<double>() : fallback;

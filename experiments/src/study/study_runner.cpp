@@ -151,28 +151,21 @@ std::string cell(const core::json& s, const Column& c) {
   return v->dump();
 }
 
-double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // With repeated variants: per (scene, variant) the median over its finished repeats of the time
-// per frame (with min and max) and of the mean vertex count.
-void write_repeat_medians(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir, std::ostream& md) {
+// per frame (with min and max) and of the mean vertex count. `summaries[i]` is run i's summary
+// (null when it has none).
+void write_repeat_medians(const std::vector<StudyRunStatus>& statuses, const std::vector<core::json>& summaries,
+                          std::ostream& md) {
   std::vector<std::pair<std::string, std::string>> order;  // (scene, base variant), first seen
   std::map<std::pair<std::string, std::string>, std::vector<core::json>> groups;
   bool repeated = false;
-  for (const auto& st : statuses) {
+  for (std::size_t i = 0; i < statuses.size(); ++i) {
+    const StudyRunStatus& st = statuses[i];
     repeated |= !st.run.base_variant.empty() && st.run.base_variant != st.run.variant;
     const auto key = std::make_pair(fs::path(st.run.scene_file).stem().string(), st.run.base_variant);
     if (!groups.count(key)) order.push_back(key);
     auto& g = groups[key];
-    if (st.exit_code != 0) continue;
-    try {
-      g.push_back(load_run_summary((fs::path(out_dir) / "runs" / st.run.id).string()));
-    } catch (const Error&) {
-    }
+    if (st.exit_code == 0 && summaries[i].is_object()) g.push_back(summaries[i]);
   }
   if (!repeated) return;
   md << "\n## Medians over repeats\n\n| variant | scene | runs | vertices_mean | s_per_frame_median | min | max |\n"
@@ -190,7 +183,7 @@ void write_repeat_medians(const std::vector<StudyRunStatus>& statuses, const std
     }
     std::ostringstream row;
     row.precision(4);
-    row << median_of(v) << " | " << median_of(t) << " | " << *std::min_element(t.begin(), t.end()) << " | "
+    row << median(v) << " | " << median(t) << " | " << *std::min_element(t.begin(), t.end()) << " | "
         << *std::max_element(t.begin(), t.end()) << " |\n";
     md << row.str();
   }
@@ -207,9 +200,11 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
   md << " |\n|---|---|---";
   for (std::size_t i = 0; i < columns().size(); ++i) md << "|---";
   md << "|\n";
+  std::vector<core::json> summaries;
+  summaries.reserve(statuses.size());
   for (const auto& st : statuses) {
     fs::path dir = fs::path(out_dir) / "runs" / st.run.id;
-    core::json s;
+    core::json& s = summaries.emplace_back();
     std::string status = st.exit_code == 0 ? "ok" : "failed (exit " + std::to_string(st.exit_code) + ")";
     try {
       s = load_run_summary(dir.string());
@@ -227,7 +222,7 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
     csv << '\n';
     md << " |\n";
   }
-  write_repeat_medians(statuses, out_dir, md);
+  write_repeat_medians(statuses, summaries, md);
   core::write_file_atomic((fs::path(out_dir) / "summary.csv").string(), csv.str());
   core::write_file_atomic((fs::path(out_dir) / "summary.md").string(), md.str());
 }

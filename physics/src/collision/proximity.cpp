@@ -104,7 +104,8 @@ ProximityPair vertex_face_proximity(const Vector3d& p, const Vector3d& a, const 
   pair.weights = {1, -w[0], -w[1], -w[2]};
   const Vector3d separation = p - (w[0] * a + w[1] * b + w[2] * c);
   pair.distance = separation.norm();
-  pair.normal = contact_normal(separation, (b - a).cross(c - a), w.minCoeff() > 0);
+  pair.interior = w.minCoeff() > 0;
+  pair.normal = contact_normal(separation, (b - a).cross(c - a), pair.interior);
   return pair;
 }
 
@@ -116,7 +117,8 @@ ProximityPair edge_edge_proximity(const Vector3d& p0, const Vector3d& p1, const 
   pair.weights = {1 - s, s, -(1 - t), -t};
   const Vector3d separation = (p0 + s * (p1 - p0)) - (q0 + t * (q1 - q0));
   pair.distance = separation.norm();
-  pair.normal = contact_normal(separation, (p1 - p0).cross(q1 - q0), s > 0 && s < 1 && t > 0 && t < 1);
+  pair.interior = s > 0 && s < 1 && t > 0 && t < 1;
+  pair.normal = contact_normal(separation, (p1 - p0).cross(q1 - q0), pair.interior);
   return pair;
 }
 
@@ -128,19 +130,13 @@ void check_distance(double distance) {
   if (!(distance > 0) || !std::isfinite(distance)) throw Error("proximity: distance must be positive and finite");
 }
 
-// Closest points strictly inside both primitives (VF: the face interior; EE: both segment interiors).
-bool interior(const ProximityPair& p) {
-  if (p.kind == ProximityPair::Kind::VertexFace) return p.weights[1] < 0 && p.weights[2] < 0 && p.weights[3] < 0;
-  return p.weights[0] > 0 && p.weights[1] > 0 && p.weights[2] < 0 && p.weights[3] < 0;
-}
-
 void vf_pairs(const SweptMesh& vm, const Eigen::MatrixXd& xv, const SweptMesh& fm, const Eigen::MatrixXd& xf,
               const std::vector<std::array<int, 2>>& candidates, double distance, bool interior_only,
               std::vector<ProximityPair>& out) {
   for (const auto& [v, f] : candidates) {
     const int a = fm.faces()(f, 0), b = fm.faces()(f, 1), c = fm.faces()(f, 2);
     ProximityPair p = vertex_face_proximity(at(xv, v), at(xf, a), at(xf, b), at(xf, c));
-    if (p.distance >= distance || (interior_only && !interior(p))) continue;
+    if (p.distance >= distance || (interior_only && !p.interior)) continue;
     p.first = v, p.second = f, p.vertices = {v, a, b, c};
     out.push_back(p);
   }
@@ -153,7 +149,7 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
     const auto& ea = ma.edges()[e];
     const auto& eb = mb.edges()[g];
     ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
-    if (p.distance >= distance || (interior_only && !interior(p))) continue;
+    if (p.distance >= distance || (interior_only && !p.interior)) continue;
     p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
     out.push_back(p);
   }

@@ -49,7 +49,6 @@ class RemeshStage {
     bool converged = true;
   };
   const Scene& scene_;
-  physics::response::SeparationParams separation_;
   SeparationTotals separation_totals_;
   const Obstacles& obstacles_;
   bool uniform_;

@@ -10,6 +10,9 @@
 
 namespace loom::experiments {
 
+// The median of a sample (mean of the two middle values for an even count; 0 when empty).
+double median(std::vector<double> values);
+
 // Reads telemetry.jsonl (one JSON object per line). Throws ParseError with file and line.
 std::vector<core::json> read_telemetry(const std::string& path);
 

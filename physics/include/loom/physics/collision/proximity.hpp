@@ -34,6 +34,7 @@ struct ProximityPair {
   // (VF: 1, -b0, -b1, -b2; EE: 1-s, s, -(1-t), -t).
   std::array<double, 4> weights{};
   double distance = 0;       // |separation|
+  bool interior = false;     // closest points strictly inside both primitives (VF: the face; EE: both segments)
   Eigen::Vector3d normal;    // unit: the separation direction, or the face / edge-cross normal
                              // (oriented along the separation) when the distance is 0
 };

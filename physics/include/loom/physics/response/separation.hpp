@@ -28,19 +28,13 @@
 
 namespace loom::physics::response {
 
+// Filled from the scene's CollisionParams (separation_rounds, projection_thickness,
+// self_collisions), which document them; the defaults here equal those.
 struct SeparationParams {
   int rounds = 10;                       // detect/solve rounds (METHOD.md §3 separation)
-  double projection_thickness = 0.0005;  // m, δ (METHOD.md §5; the scene's collision value)
+  double projection_thickness = 0.0005;  // m, δ (METHOD.md §5)
   bool self_collisions = true;           // separate cloth-cloth pairs too
 };
-
-template <class V>
-void visit(V& v, SeparationParams& p) {
-  v.field("rounds", p.rounds, core::Range::at_least(1), "", "detect/solve rounds of post-remesh separation");
-  v.field("projection_thickness", p.projection_thickness, core::Range::positive(), "m",
-          "δ: separation required along the pair's normal");
-  v.field("self_collisions", p.self_collisions, "separate cloth-cloth intersections");
-}
 
 // A static obstacle: world positions (n x 3) and outward-facing triangles (m x 3).
 struct SeparationObstacle {

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "loom/physics/collision/impacts.hpp"
+#include "sheet_support.hpp"
 #include "test_support.hpp"
 
 namespace col = loom::physics::collision;
@@ -15,17 +16,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-Eigen::MatrixXi grid(int nx, int ny) {
-  Eigen::MatrixXi faces(2 * nx * ny, 3);
-  int f = 0;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, e = c + 1;
-      faces.row(f++) << a, b, e;
-      faces.row(f++) << a, e, c;
-    }
-  return faces;
-}
+Eigen::MatrixXi grid(int nx, int ny) { return loom::test::grid_faces(nx, ny); }
 
 Eigen::MatrixXd sheet(int nx, int ny, double size, double z) {
   Eigen::MatrixXd x((nx + 1) * (ny + 1), 3);

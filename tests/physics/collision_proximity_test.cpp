@@ -7,6 +7,7 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/collision/proximity.hpp"
+#include "sheet_support.hpp"
 #include "test_support.hpp"
 
 namespace col = loom::physics::collision;
@@ -14,17 +15,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-Eigen::MatrixXi grid_faces(int nx, int ny) {
-  Eigen::MatrixXi faces(2 * nx * ny, 3);
-  int f = 0;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, e = c + 1;
-      faces.row(f++) << a, b, e;
-      faces.row(f++) << a, e, c;
-    }
-  return faces;
-}
+using loom::test::grid_faces;
 
 // A grid sheet folded over itself along x = 0.5 with layers `gap` apart, plus noise.
 Eigen::MatrixXd folded_sheet(int nx, int ny, double gap, double noise, std::mt19937_64& rng) {

@@ -23,6 +23,20 @@ inline void jiggle(physics::State& s, std::mt19937_64& rng, double amount) {
     for (int c = 0; c < 3; ++c) s.x(i, c) += U(rng);
 }
 
+// Triangles of an nx x ny grid of (nx+1)(ny+1) vertices numbered row by row, two per cell
+// (split along the a-e diagonal), for collision tests that build positions themselves.
+inline Eigen::MatrixXi grid_faces(int nx, int ny) {
+  Eigen::MatrixXi faces(2 * nx * ny, 3);
+  int f = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, e = c + 1;
+      faces.row(f++) << a, b, e;
+      faces.row(f++) << a, e, c;
+    }
+  return faces;
+}
+
 inline Eigen::VectorXd flat(const physics::MatX3& x) {
   Eigen::VectorXd out(3 * x.rows());
   for (int i = 0; i < x.rows(); ++i) out.segment<3>(3 * i) = x.row(i).transpose();

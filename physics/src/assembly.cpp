@@ -195,8 +195,10 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
         const Eigen::Matrix3d N = p.n * p.n.transpose();
         if (matrix) add_pair_blocks(*matrix, p.cloth, p.w, c, N, opt.repulsion_scale);
         if (want_hv && opt.repulsion_hv_scale != 0.0) {
-          // the exact product H v (not the pattern-treated matrix): a common translation of
-          // the pair feels nothing
+          // the exact product H v over the cloth participants (not the pattern-treated matrix).
+          // The obstacle's part of the separation is already its end-of-step value (`fixed`),
+          // so only the cloth's motion is linearised; a common translation of a self pair feels
+          // nothing (its weights sum to zero)
           const Eigen::Vector3d Hu = c * p.n * p.n.dot(pair_velocity(p, s) - p.fixed_velocity);
           for (int a = 0; a < 4; ++a)
             if (p.cloth[a] >= 0) out.hv.segment<3>(3 * p.cloth[a]) += opt.repulsion_hv_scale * p.w[a] * Hu;

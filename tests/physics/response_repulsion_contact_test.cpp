@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "loom/physics/collision/bvh.hpp"
-#include "loom/physics/collision/proximity.hpp"
+#include "loom/physics/collision/obstacle_proximity.hpp"
 #include "loom/physics/integrator.hpp"
 #include "loom/physics/response/repulsion.hpp"
 #include "sheet_support.hpp"
@@ -62,6 +62,8 @@ ContactRun settle(double tilt, double mu, int steps) {
   const Eigen::Vector3d c0 = s.x.colwise().mean().transpose();
   Integrator integ;
   collision::SweptMesh om(plane.faces, 4);
+  collision::ObstacleSurface surface(loom::core::MatX3i(plane.faces), 4);
+  surface.update(loom::core::MatX3(plane.x));
   collision::SweptMesh cm(s.faces, s.num_vertices());
   const Eigen::MatrixXd ov = Eigen::MatrixXd::Zero(4, 3);
   ContactRun out;
@@ -74,7 +76,7 @@ ContactRun settle(double tilt, double mu, int steps) {
     in.forces.gravity = Eigen::Vector3d(0, 0, -9.8);
     const Eigen::MatrixXd x = s.x;
     in.forces.repulsion_pairs =
-        response::cloth_obstacle_pairs(collision::proximity(cm, x, om, plane.x, d), plane.x, ov, mu);
+        response::cloth_obstacle_pairs(collision::obstacle_proximity(cm, x, om, surface, plane.x, d), plane.x, plane.x, ov, mu);
     in.forces.repulsion_stiffness = cp.repulsion_stiffness;
     in.forces.repulsion_thickness = cp.repulsion_thickness;
     in.forces.friction_min_slip_speed = cp.friction_min_slip_speed;

@@ -1,7 +1,10 @@
 #include "loom/experiments/sim/collision_stage.hpp"
 
 #include "loom/core/errors.hpp"
+#include <algorithm>
+
 #include "loom/physics/collision/bvh.hpp"
+#include "loom/physics/collision/obstacle_proximity.hpp"
 #include "loom/physics/collision/proximity.hpp"
 #include "loom/physics/collision/triangle_intersection.hpp"
 #include "loom/physics/response/impact_zones.hpp"
@@ -12,7 +15,25 @@ namespace loom::experiments {
 namespace col = physics::collision;
 
 CollisionStage::CollisionStage(const Scene& scene)
-    : obstacles_(scene), params_(scene.collision), solver_(scene.solver) {}
+    : obstacles_(scene), params_(scene.collision), solver_(scene.solver) {
+  for (int k = 0; k < obstacles_.size(); ++k) {
+    const int n = static_cast<int>(obstacles_.positions(k, 0.0).rows());
+    obstacle_meshes_.push_back(std::make_unique<col::SweptMesh>(Eigen::MatrixXi(obstacles_.triangles(k)), n));
+    obstacle_surfaces_.push_back(std::make_unique<col::ObstacleSurface>(obstacles_.triangles(k), n));
+  }
+}
+
+CollisionStage::~CollisionStage() = default;
+
+col::SweptMesh& CollisionStage::cloth_mesh(const physics::State& s, int c) {
+  if (static_cast<int>(cloth_meshes_.size()) <= c) cloth_meshes_.resize(c + 1);
+  CachedMesh& m = cloth_meshes_[c];
+  if (!m.mesh || m.topology_version != s.topology_version) {
+    m.mesh = std::make_unique<col::SweptMesh>(Eigen::MatrixXi(s.faces), s.num_vertices());
+    m.topology_version = s.topology_version;
+  }
+  return *m.mesh;
+}
 
 void CollisionStage::attach(Simulation& sim) {
   sim.set_step_hook([this](Simulation& s, int c, double t, double dt) { step(s, c, t, dt); });
@@ -25,26 +46,36 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
   if (!params_.enabled) return;
   const physics::State& s = sim.state(c);
   const double distance = col::proximity_distance(params_);
-  Eigen::MatrixXd x = s.x;
-  col::SweptMesh cm(Eigen::MatrixXi(s.faces), static_cast<int>(x.rows()));
+  const Eigen::MatrixXd x = s.x;
+  col::SweptMesh& cm = cloth_mesh(s, c);
   auto& pairs = in.forces.repulsion_pairs;
+  int obstacle_pairs = 0;
   for (int k = 0; k < obstacles_.size(); ++k) {
-    Eigen::MatrixXd ox = obstacles_.positions(k, t);
-    const core::MatX3 ov = obstacles_.moving(k) ? obstacles_.velocities(k, t, t + dt) : core::MatX3::Zero(ox.rows(), 3);
-    col::SweptMesh om(Eigen::MatrixXi(obstacles_.triangles(k)), static_cast<int>(ox.rows()));
-    const col::ProximityBetween prox = col::proximity(cm, x, om, ox, distance);
-    const auto obstacle_pairs = physics::response::cloth_obstacle_pairs(prox, ox, ov, params_.friction_obstacle);
-    pairs.insert(pairs.end(), obstacle_pairs.begin(), obstacle_pairs.end());
+    // Predictive (obstacle_proximity.hpp): the cloth now against the obstacle at the step's end.
+    const core::MatX3 start = obstacles_.positions(k, t);
+    const core::MatX3 end = obstacles_.moving(k) ? obstacles_.positions(k, t + dt) : start;
+    const core::MatX3 ov = obstacles_.moving(k) ? core::MatX3((end - start) / dt) : core::MatX3::Zero(start.rows(), 3);
+    const double displacement = start.rows() > 0 ? (end - start).rowwise().norm().maxCoeff() : 0.0;
+    obstacle_surfaces_[k]->update(end);
+    const col::ProximityBetween prox =
+        col::obstacle_proximity(cm, x, *obstacle_meshes_[k], *obstacle_surfaces_[k], Eigen::MatrixXd(end), distance + displacement);
+    const auto found = physics::response::cloth_obstacle_pairs(prox, start, end, ov, params_.friction_obstacle);
+    pairs.insert(pairs.end(), found.begin(), found.end());
+    obstacle_pairs += static_cast<int>(found.size());
   }
+  int self_pairs = 0;
   if (params_.self_collisions) {
     const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance, params_.self_pairs_interior_only), params_.friction_cloth);
     pairs.insert(pairs.end(), self.begin(), self.end());
+    self_pairs = static_cast<int>(self.size());
   }
   in.forces.repulsion_stiffness = params_.repulsion_stiffness;
   in.forces.repulsion_thickness = params_.repulsion_thickness;
   in.forces.friction_min_slip_speed = params_.friction_min_slip_speed;
   core::json& extra = sim.telemetry_extra();
-  extra["proximity_pairs"] = extra.value("proximity_pairs", 0) + static_cast<int>(pairs.size());
+  extra["proximity_pairs"] = extra.value("proximity_pairs", 0) + obstacle_pairs + self_pairs;
+  extra["proximity_pairs_obstacle"] = extra.value("proximity_pairs_obstacle", 0) + obstacle_pairs;
+  extra["proximity_pairs_self"] = extra.value("proximity_pairs_self", 0) + self_pairs;
 }
 
 void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
@@ -55,12 +86,16 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
     o.x0 = obstacles_.positions(k, t);
     o.x1 = obstacles_.moving(k) ? obstacles_.positions(k, t + dt) : o.x0;
     o.faces = obstacles_.triangles(k);
+    o.mesh = obstacle_meshes_[k].get();
+    o.surface = obstacle_surfaces_[k].get();
     obs.push_back(std::move(o));
   }
   physics::State& state = sim.state(c);
   physics::response::ImpactZoneReport r = physics::response::resolve_impacts(state, obs, dt, params_, solver_, ccd_);
   core::json& extra = sim.telemetry_extra();
   extra["impacts"] = extra.value("impacts", 0) + r.impacts;
+  extra["impacts_self"] = extra.value("impacts_self", 0) + r.self_impacts;
+  extra["impact_max_displacement"] = std::max(extra.value("impact_max_displacement", 0.0), r.max_displacement);
   extra["impact_zone_rounds"] = extra.value("impact_zone_rounds", 0) + r.rounds;
   extra["impact_zone_iterations"] = extra.value("impact_zone_iterations", 0) + r.solver_iterations;
   if (!r.converged)

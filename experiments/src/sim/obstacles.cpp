@@ -8,6 +8,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/core/obj_io.hpp"
 #include "loom/experiments/sim/motion.hpp"
+#include "loom/physics/collision/obstacle_surface.hpp"
 
 namespace loom::experiments {
 
@@ -29,6 +30,9 @@ Obstacles::Obstacles(const Scene& scene) {
                           o.mesh + ": face " + std::to_string(i) + " repeats a vertex");
       t.row(i) << tr[0], tr[1], tr[2];
     }
+    // One-sided contact (physics/collision/obstacle_surface.hpp): the faces must say where outside is.
+    const std::string problem = physics::collision::obstacle_orientation_problem(x, t);
+    if (!problem.empty()) throw ConfigError("obstacles[" + std::to_string(k) + "].mesh", o.mesh + ": " + problem);
     placed_.push_back(std::move(x));
     tris_.push_back(std::move(t));
     motions_.push_back(o.motion);

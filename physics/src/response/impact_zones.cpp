@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -15,27 +16,34 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-// Turns a CCD impact into an impact-zone constraint: the normal (the plane normal at the time
-// of impact from the collision module, or the separation direction where that degenerates) is
-// oriented so the separation Σ w x at the start of the step lies on its positive side; the
-// obstacle participants' end-of-step contribution becomes the constant `fixed`.
-// pos(k, t) gives participant k's position at time t of the step.
+// Turns a CCD impact into an impact-zone constraint; the obstacle participants' end-of-step
+// contribution becomes the constant `fixed`. pos(k, t) gives participant k's position at time t
+// of the step. The normal `n` is given for cloth-obstacle impacts (obstacle_normal); for
+// cloth-cloth ones it is the plane normal at the time of impact from the collision module (or
+// the separation direction where that degenerates), oriented so the separation Σ w x at the
+// start of the step lies on its positive side.
 template <class Pos>
-Impact make_impact(const collision::Impact& c, const std::array<int, 4>& cloth, const Pos& pos, bool self) {
+Impact make_impact(const collision::Impact& c, const std::array<int, 4>& cloth, const Pos& pos, bool self,
+                   const Vec3* obstacle_n = nullptr) {
   Impact im;
   im.toi = c.toi;
   im.self = self;
-  Vec3 sep0 = Vec3::Zero(), sept = Vec3::Zero();
-  for (int k = 0; k < 4; ++k) {
-    sep0 += c.weights[k] * pos(k, 0.0);
-    sept += c.weights[k] * pos(k, c.toi);
+  Vec3 n;
+  if (obstacle_n) {
+    n = *obstacle_n;
+  } else {
+    Vec3 sep0 = Vec3::Zero(), sept = Vec3::Zero();
+    for (int k = 0; k < 4; ++k) {
+      sep0 += c.weights[k] * pos(k, 0.0);
+      sept += c.weights[k] * pos(k, c.toi);
+    }
+    n = c.normal;
+    if (!n.allFinite() || !(n.norm() > 0.5)) n = sep0.norm() > 0 ? sep0 : (sept.norm() > 0 ? sept : Vec3(Vec3::UnitZ()));
+    n.normalize();
+    double side = n.dot(sep0);
+    if (side == 0.0) side = n.dot(sept);
+    if (side < 0) n = -n;
   }
-  Vec3 n = c.normal;
-  if (!n.allFinite() || !(n.norm() > 0.5)) n = sep0.norm() > 0 ? sep0 : (sept.norm() > 0 ? sept : Vec3(Vec3::UnitZ()));
-  n.normalize();
-  double side = n.dot(sep0);
-  if (side == 0.0) side = n.dot(sept);
-  if (side < 0) n = -n;
   im.n = n;
   for (int k = 0; k < 4; ++k) {
     im.w[k] = c.weights[k];
@@ -43,6 +51,28 @@ Impact make_impact(const collision::Impact& c, const std::array<int, 4>& cloth, 
     if (cloth[k] < 0) im.fixed += c.weights[k] * n.dot(pos(k, 1.0));
   }
   return im;
+}
+
+// The outward normal of the obstacle feature a cloth-obstacle impact hit, at the end of the step
+// (where its constraint holds): an obstacle face's normal; an obstacle edge's normal; for an
+// obstacle vertex against a cloth face, the cloth face's plane normal turned to point from the
+// cloth towards the obstacle (Σ w x = obstacle vertex - cloth point is then positive outside).
+// Zero when the feature is degenerate.
+template <class Pos>
+Vec3 obstacle_normal(const collision::Impact& c, const collision::ObstacleSurface& surface, const Pos& pos) {
+  const bool vertex_is_obstacle = c.second_mesh[0];
+  if (c.kind == collision::Impact::Kind::VertexFace && !vertex_is_obstacle) {
+    const Vec3 n = (pos(2, 1.0) - pos(1, 1.0)).cross(pos(3, 1.0) - pos(1, 1.0));
+    return n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  }
+  if (c.kind == collision::Impact::Kind::VertexFace) {
+    Vec3 n = (pos(2, 1.0) - pos(1, 1.0)).cross(pos(3, 1.0) - pos(1, 1.0));
+    const Vec3& outside = surface.vertex_normal(c.vertices[0]);
+    if (!(n.norm() > 0) || outside.squaredNorm() == 0) return Vec3::Zero();
+    n.normalize();
+    return n.dot(outside) > 0 ? Vec3(-n) : n;
+  }
+  return surface.edge_normal(c.vertices[2], c.vertices[3]);
 }
 
 Vec3 lerp(const MatX3& a, const MatX3& b, int i, double t) {
@@ -53,10 +83,15 @@ Vec3 lerp(const MatX3& a, const MatX3& b, int i, double t) {
 
 std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& faces,
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
-                                 const collision::CcdParams& ccd) {
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh) {
   std::vector<Impact> out;
   const Eigen::MatrixXd cx0 = x0, cx1 = x;
-  collision::SweptMesh cm(Eigen::MatrixXi(faces), static_cast<int>(x.rows()));
+  std::unique_ptr<collision::SweptMesh> own_cloth;
+  if (!cloth_mesh) {
+    own_cloth = std::make_unique<collision::SweptMesh>(Eigen::MatrixXi(faces), static_cast<int>(x.rows()));
+    cloth_mesh = own_cloth.get();
+  }
+  collision::SweptMesh& cm = *cloth_mesh;
   if (self_collisions) {
     for (const collision::Impact& c : collision::self_impacts(cm, cx0, cx1, ccd)) {
       auto pos = [&](int k, double t) { return lerp(x0, x, c.vertices[k], t); };
@@ -64,15 +99,28 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
     }
   }
   for (const ObstacleStep& o : obstacles) {
-    collision::SweptMesh om(Eigen::MatrixXi(o.faces), static_cast<int>(o.x0.rows()));
+    std::unique_ptr<collision::SweptMesh> own_mesh;
+    std::unique_ptr<collision::ObstacleSurface> own_surface;
+    collision::SweptMesh* om = o.mesh;
+    collision::ObstacleSurface* surface = o.surface;
+    if (!om) {
+      own_mesh = std::make_unique<collision::SweptMesh>(Eigen::MatrixXi(o.faces), static_cast<int>(o.x0.rows()));
+      om = own_mesh.get();
+    }
+    if (!surface) {
+      own_surface = std::make_unique<collision::ObstacleSurface>(o.faces, static_cast<int>(o.x0.rows()));
+      surface = own_surface.get();
+    }
+    surface->update(o.x1);
     for (const collision::Impact& c :
-         collision::impacts_between(cm, cx0, cx1, om, Eigen::MatrixXd(o.x0), Eigen::MatrixXd(o.x1), ccd)) {
+         collision::impacts_between(cm, cx0, cx1, *om, Eigen::MatrixXd(o.x0), Eigen::MatrixXd(o.x1), ccd)) {
       std::array<int, 4> cloth;
       for (int k = 0; k < 4; ++k) cloth[k] = c.second_mesh[k] ? -1 : c.vertices[k];
       auto pos = [&](int k, double t) {
         return c.second_mesh[k] ? lerp(o.x0, o.x1, c.vertices[k], t) : lerp(x0, x, c.vertices[k], t);
       };
-      out.push_back(make_impact(c, cloth, pos, false));
+      const Vec3 n = obstacle_normal(c, *surface, pos);
+      out.push_back(make_impact(c, cloth, pos, false, n.squaredNorm() > 0 ? &n : nullptr));
     }
   }
   return out;
@@ -98,9 +146,10 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
   std::iota(zone_of.begin(), zone_of.end(), 0);
   std::vector<char> in_zone(n, 0);
   auto is_free = [&](int v) { return v >= 0 && !s.pinned[v]; };
+  collision::SweptMesh cloth_mesh(Eigen::MatrixXi(s.faces), n);  // refitted every round
 
   for (int round = 0; round < cp.impact_zone_rounds; ++round) {
-    std::vector<Impact> found = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd);
+    std::vector<Impact> found = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh);
     rep.rounds = round + 1;
     if (found.empty()) {
       rep.converged = true;
@@ -108,6 +157,7 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
     }
     rep.converged = false;
     rep.impacts += static_cast<int>(found.size());
+    for (const Impact& im : found) rep.self_impacts += im.self;
     for (Impact& im : found) {
       int first = -1;
       for (int k = 0; k < 4; ++k) {
@@ -147,11 +197,14 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
     }
   }
   if (!rep.converged) {  // the last round's solve may have cleared the trajectories: look again
-    rep.converged = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd).empty();
+    rep.converged = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh).empty();
   }
   // Velocities follow the position changes (METHOD.md §4, step 5).
   for (int v = 0; v < n; ++v)
-    if (in_zone[v]) s.v.row(v) += (s.x.row(v) - predicted.row(v)) / dt;
+    if (in_zone[v]) {
+      s.v.row(v) += (s.x.row(v) - predicted.row(v)) / dt;
+      rep.max_displacement = std::max(rep.max_displacement, (s.x.row(v) - predicted.row(v)).norm());
+    }
   return rep;
 }
 

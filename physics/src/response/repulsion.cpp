@@ -6,24 +6,28 @@
 namespace loom::physics::response {
 
 namespace {
-// s = n · Σ_k w_k x_k + fixed (the pair's separation along n).
-double separation(const RepulsionPair& p, const MatX3& x) {
-  double s = p.fixed;
+// s = n · Σ_k w_k x_k + fixed (the pair's separation along n), with the obstacle part given.
+double separation(const RepulsionPair& p, const MatX3& x, double fixed) {
+  double s = fixed;
   for (int k = 0; k < 4; ++k)
     if (p.cloth[k] >= 0) s += p.w[k] * p.n.dot(x.row(p.cloth[k]).transpose());
   return s;
 }
+// The penalty's force magnitude k v²/(2d) at separation s, v = max(d - s, 0).
+double penalty_force(double s, double k, double d) {
+  const double v = std::max(d - s, 0.0);
+  return k * v * v / (2 * d);
+}
 }  // namespace
 
 double repulsion_normal_force(const RepulsionPair& p, const MatX3& x, double k, double d) {
-  double v = std::max(d - separation(p, x), 0.0);
-  return k * v * v / (2 * d);
+  return penalty_force(separation(p, x, p.fixed), k, d);
 }
 
 // METHOD.md §5: E = k v³/(6d), v = max(d - s, 0).
 double repulsion_energy(const RepulsionPair& p, const MatX3& x, double k, double d, Eigen::VectorXd* force,
                         Eigen::Matrix<double, 12, 12>* hessian) {
-  const double v = std::max(d - separation(p, x), 0.0);
+  const double v = std::max(d - separation(p, x, p.fixed), 0.0);
   if (hessian) hessian->setZero();
   if (v <= 0.0) return 0.0;
   const double dEdv = k * v * v / (2 * d);  // = normal force magnitude
@@ -43,7 +47,7 @@ double repulsion_energy(const RepulsionPair& p, const MatX3& x, double k, double
 double friction_coefficient(const RepulsionPair& p, const State& s, double k, double d, double dt,
                             double min_slip_speed) {
   if (p.friction <= 0) return 0.0;
-  const double fn = repulsion_normal_force(p, s.x, k, d);
+  const double fn = penalty_force(separation(p, s.x, p.fixed_start), k, d);  // lagged normal force
   if (fn <= 0) return 0.0;
   Eigen::Vector3d vrel = p.fixed_velocity;  // obstacle participants enter with their weights
   double inv_meff = 0;
@@ -73,8 +77,8 @@ std::vector<RepulsionPair> self_pairs(const std::vector<collision::ProximityPair
   return out;
 }
 
-std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& ox,
-                                                const MatX3& ov, double friction) {
+std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& ox_start,
+                                                const MatX3& ox_end, const MatX3& ov, double friction) {
   std::vector<RepulsionPair> out;
   // Participants: which of the four vertices are cloth (true) in each list's convention.
   auto add = [&](const std::vector<collision::ProximityPair>& list, std::array<bool, 4> is_cloth) {
@@ -87,7 +91,8 @@ std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetwee
         if (is_cloth[k]) {
           p.cloth[k] = q.vertices[k];
         } else {
-          p.fixed += q.weights[k] * q.normal.dot(ox.row(q.vertices[k]).transpose());
+          p.fixed += q.weights[k] * q.normal.dot(ox_end.row(q.vertices[k]).transpose());
+          p.fixed_start += q.weights[k] * q.normal.dot(ox_start.row(q.vertices[k]).transpose());
           p.fixed_velocity += q.weights[k] * ov.row(q.vertices[k]).transpose();
         }
       }

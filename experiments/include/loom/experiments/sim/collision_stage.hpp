@@ -8,13 +8,19 @@
 // become repulsion and friction terms of the implicit solve. CGAL-free header.
 #include "loom/experiments/sim/obstacles.hpp"
 #include "loom/experiments/sim/simulation.hpp"
+#include <memory>
+#include <vector>
+
+#include "loom/physics/collision/bvh.hpp"
 #include "loom/physics/collision/ccd.hpp"
+#include "loom/physics/collision/obstacle_surface.hpp"
 
 namespace loom::experiments {
 
 class CollisionStage {
  public:
   explicit CollisionStage(const Scene& scene);
+  ~CollisionStage();
   // Installs the pre-step and step hooks on `sim` and counts into this frame's telemetry (keys
   // `proximity_pairs`, `impacts`, `impact_zone_rounds`, `impact_zone_iterations`).
   void attach(Simulation& sim);
@@ -28,7 +34,17 @@ class CollisionStage {
   // Proximity pairs of cloth c at its current positions against the obstacles at time t (with
   // their velocities over [t, t + dt]) and itself, as repulsion pairs in `in.forces`.
   void add_repulsion(Simulation& sim, int cloth, double t, double dt, physics::StepInputs& in);
+  // The swept mesh of cloth c, rebuilt when its topology changes (a remesh), else refitted.
+  physics::collision::SweptMesh& cloth_mesh(const physics::State& s, int c);
+  struct CachedMesh {
+    std::unique_ptr<physics::collision::SweptMesh> mesh;
+    long topology_version = -1;
+  };
   Obstacles obstacles_;
+  // Per obstacle, kept for the whole run (an obstacle's triangles never change).
+  std::vector<std::unique_ptr<physics::collision::SweptMesh>> obstacle_meshes_;
+  std::vector<std::unique_ptr<physics::collision::ObstacleSurface>> obstacle_surfaces_;
+  std::vector<CachedMesh> cloth_meshes_;
   physics::CollisionParams params_;
   physics::ConstraintSolverParams solver_;
   physics::collision::CcdParams ccd_;

@@ -1,6 +1,8 @@
 #include "loom/physics/response/separation.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
 #include <map>
 #include <string>
 
@@ -69,24 +71,6 @@ Vec3 face_normal(const MatX3& x, const MatX3i& faces, int f) {
 }
 
 double sign_of(double s) { return s > 0 ? 1.0 : (s < 0 ? -1.0 : 0.0); }
-
-// +1 when face f belongs on the positive side of face g's normal: from the pre-remesh mesh at the
-// faces' material centroids when the lookup answers, else from the current centroids.
-double pair_side(const SeparationCloth& cloth, int f, int g, const PreRemeshLookup* lookup) {
-  if (lookup && *lookup) {
-    Vec3 xf, nf, xg, ng;
-    if ((*lookup)(centroid_u(*cloth.u, *cloth.faces, f), xf, nf) &&
-        (*lookup)(centroid_u(*cloth.u, *cloth.faces, g), xg, ng)) {
-      double s = sign_of(ng.dot(xf - xg));
-      if (s == 0) s = -sign_of(nf.dot(xg - xf));
-      if (s != 0) return s;
-    }
-  }
-  const Vec3 cf = centroid_x(*cloth.x, *cloth.faces, f), cg = centroid_x(*cloth.x, *cloth.faces, g);
-  double s = sign_of(face_normal(*cloth.x, *cloth.faces, g).dot(cf - cg));
-  if (s == 0) s = -sign_of(face_normal(*cloth.x, *cloth.faces, f).dot(cg - cf));
-  return s != 0 ? s : 1.0;
-}
 
 Eigen::MatrixXd dense(const MatX3& m) { return Eigen::MatrixXd(m); }
 
@@ -186,6 +170,66 @@ double plane_crossing(const Vec3& a, const Vec3& b, const Vec3& p, const Vec3& q
   const double da = n.dot(a - p), db = n.dot(b - p);
   return da != db ? std::clamp(da / (da - db), 0.0, 1.0) : 0.5;
 }
+
+namespace {
+
+Vec3 meeting_point(const MatX3& x, const MatX3i& faces, int f, int g) {
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (const auto& [a, b] : {std::pair<int, int>{f, g}, std::pair<int, int>{g, f}}) {
+    const Vec3 p = row(x, faces(b, 0)), q = row(x, faces(b, 1)), r = row(x, faces(b, 2));
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 s0 = row(x, faces(a, k)), s1 = row(x, faces(a, (k + 1) % 3));
+      if (!collision::segment_intersects_triangle(s0, s1, p, q, r)) continue;
+      const double t = plane_crossing(s0, s1, p, q, r);
+      sum += (1 - t) * s0 + t * s1;
+      ++n;
+    }
+  }
+  return n > 0 ? Vec3(sum / n) : centroid_x(x, faces, f);
+}
+
+Eigen::Vector2d material_point(const SeparationCloth& cloth, int f, const Vec3& p) {
+  const MatX3& x = *cloth.x;
+  const MatX3i& faces = *cloth.faces;
+  std::array<double, 3> w;
+  if (!project_barycentric(p, row(x, faces(f, 0)), row(x, faces(f, 1)), row(x, faces(f, 2)), w)) {
+    // outside (or degenerate): clamp into the face; a degenerate face falls back to its centroid
+    double sum = 0;
+    for (double& wi : w) sum += (wi = std::max(wi, 0.0));
+    if (!(sum > 0) || !std::isfinite(sum)) return centroid_u(*cloth.u, faces, f);
+    for (double& wi : w) wi /= sum;
+  }
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 3; ++k) u += w[k] * cloth.u->row(faces(f, k)).transpose();
+  return u;
+}
+
+// +1 when face f belongs on the positive side of face g's normal. With a lookup, from the
+// pre-remesh mesh at the material points of both faces where they now meet: those two points
+// are (nearly) the same world point now, and before the remesh one lay on one side of the other;
+// the pre-remesh separation between them is short and mostly normal, so its sign along g's
+// pre-remesh normal is reliable even when the layers are a millimetre apart. (Comparing the
+// faces' centroids instead measures a long, mostly tangential offset along a normal that may
+// tilt: the sign is then noise, neighbouring pairs disagree, and the least-motion problem turns
+// infeasible.) Without a lookup, or when it fails, the current centroids decide.
+double pair_side(const SeparationCloth& cloth, int f, int g, const PreRemeshLookup* lookup) {
+  if (lookup && *lookup) {
+    const Vec3 p = meeting_point(*cloth.x, *cloth.faces, f, g);
+    Vec3 xf, nf, xg, ng;
+    if ((*lookup)(material_point(cloth, f, p), xf, nf) && (*lookup)(material_point(cloth, g, p), xg, ng)) {
+      double s = sign_of(ng.dot(xf - xg));
+      if (s == 0) s = -sign_of(nf.dot(xg - xf));
+      if (s != 0) return s;
+    }
+  }
+  const Vec3 cf = centroid_x(*cloth.x, *cloth.faces, f), cg = centroid_x(*cloth.x, *cloth.faces, g);
+  double s = sign_of(face_normal(*cloth.x, *cloth.faces, g).dot(cf - cg));
+  if (s == 0) s = -sign_of(face_normal(*cloth.x, *cloth.faces, f).dot(cg - cf));
+  return s != 0 ? s : 1.0;
+}
+
+}  // namespace
 
 // Edges crossing faces (no vertex inside, none piercing): an obstacle edge through the cloth face
 // pushes the cloth face out at the crossing along the edge's outward normal; a cloth edge through
@@ -376,6 +420,13 @@ SeparationReport separate(const SeparationCloth& cloth, const std::vector<Separa
   }
   for (const auto& p : obs_pairs) rep.remaining_obstacle += static_cast<int>(p.size());
   rep.remaining_self = static_cast<int>(self_pairs.size());
+  for (std::size_t k = 0; k < obs_pairs.size() && rep.first_remaining.empty(); ++k)
+    if (!obs_pairs[k].empty())
+      rep.first_remaining = ", first: cloth face " + std::to_string(obs_pairs[k][0][0]) + " and obstacle " +
+                            std::to_string(k) + " face " + std::to_string(obs_pairs[k][0][1]);
+  if (rep.first_remaining.empty() && !self_pairs.empty())
+    rep.first_remaining = ", first: cloth faces " + std::to_string(self_pairs[0][0]) + " and " +
+                          std::to_string(self_pairs[0][1]);
   rep.converged = found == 0;
   return rep;
 }

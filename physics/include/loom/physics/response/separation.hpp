@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -73,6 +74,7 @@ struct SeparationReport {
   double worst_violation = 0;  // largest violation left by a solve (m)
   int remaining_obstacle = 0;  // intersecting cloth-obstacle pairs left
   int remaining_self = 0;      // intersecting cloth-cloth pairs left
+  std::string first_remaining;  // ", first: cloth face F and obstacle K face G" (or cloth face G), else empty
 };
 
 // The least-motion problem (METHOD.md §5, §3) shared by separation and impact zones: over the free

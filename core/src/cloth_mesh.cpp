@@ -37,6 +37,7 @@ void ClothMesh::bind_properties() {
   x0_ = mesh_.add_property_map<VertexId, Point3>("loom:x0", Point3(0, 0, 0)).first;
   vel_ = mesh_.add_property_map<VertexId, Vector3>("loom:velocity", Vector3(0, 0, 0)).first;
   pinned_ = mesh_.add_property_map<VertexId, bool>("loom:pinned", false).first;
+  preserved_ = mesh_.add_property_map<VertexId, bool>("loom:preserved", false).first;
   sizing_ = mesh_.add_property_map<VertexId, SizingTensor>("loom:sizing", SizingTensor::Zero())
                 .first;
   face_sizing_ =
@@ -50,6 +51,7 @@ VertexId ClothMesh::add_vertex(const Point2& u, const Point3& x) {
   x0_[v] = x;
   vel_[v] = Vector3(0, 0, 0);
   pinned_[v] = false;
+  preserved_[v] = false;
   sizing_[v] = SizingTensor::Zero();
   return v;
 }

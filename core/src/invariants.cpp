@@ -220,12 +220,12 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
 
   std::map<std::pair<double, double>, bool> pinned_at;
   for (VertexId v : m.vertices())
-    if (cm.pinned(v)) pinned_at[{cm.u(v).x(), cm.u(v).y()}] = true;
+    if (cm.kept(v)) pinned_at[{cm.u(v).x(), cm.u(v).y()}] = true;
   for (const auto& p : ref->pinned_u)
     if (!pinned_at.count({p.x(), p.y()}))
       out.push_back({"pinned_vertex_missing",
                      "u (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")",
-                     "no pinned vertex remains at this material point"});
+                     "no pinned or preserved vertex remains at this material point"});
   return r;
 }
 
@@ -240,7 +240,7 @@ InvariantReference make_reference(const ClothMesh& cm) {
   for (VertexId v : m.vertices()) {
     lo = lo.cwiseMin(ev(cm.u(v)));
     hi = hi.cwiseMax(ev(cm.u(v)));
-    if (cm.pinned(v)) ref.pinned_u.push_back(ev(cm.u(v)));
+    if (cm.kept(v)) ref.pinned_u.push_back(ev(cm.u(v)));
   }
   ref.bbox_diagonal = m.number_of_vertices() ? (hi - lo).norm() : 0.0;
   for (HalfedgeId h : m.halfedges()) {

@@ -134,6 +134,7 @@ SplitResult MeshOperations::split(EdgeId e) {
   mesh_.x0(w) = CGAL::midpoint(mesh_.x0(a), mesh_.x0(b));
   mesh_.velocity(w) = (mesh_.velocity(a) + mesh_.velocity(b)) / 2;
   mesh_.set_pinned(w, false);
+  mesh_.set_preserved(w, false);
   mesh_.sizing(w) = transfer_.metric ? transfer_.metric(ev(mesh_.u(w)))
                                      : core::SizingTensor(0.5 * (mesh_.sizing(a) + mesh_.sizing(b)));
 
@@ -200,7 +201,7 @@ OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
   const Mesh& m = mesh_.mesh();
   if (m.is_removed(h)) return OpStatus::Removed;
   const VertexId v0 = m.source(h), v1 = m.target(h);
-  if (mesh_.pinned(v0)) return OpStatus::Pinned;
+  if (mesh_.kept(v0)) return OpStatus::Pinned;
   if (on_boundary(m, v0)) {
     if (!m.is_border(m.edge(h))) return OpStatus::BoundaryVertex;
     // v0 may go only where the boundary is straight: its two boundary neighbours and v0
@@ -241,7 +242,7 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
   const Point2 u1 = mesh_.u(v1);
   const Point3 x1 = mesh_.x(v1), x01 = mesh_.x0(v1);
   const Vector3 vel1 = mesh_.velocity(v1);
-  const bool pin1 = mesh_.pinned(v1);
+  const bool pin1 = mesh_.pinned(v1), keep1 = mesh_.preserved(v1);
   const core::SizingTensor M1 = mesh_.sizing(v1);
 
   // Momentum before, over v0 and its neighbours (faces elsewhere do not change).
@@ -263,6 +264,7 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
   mesh_.x0(r) = x01;
   mesh_.velocity(r) = vel1;
   mesh_.set_pinned(r, pin1);
+  mesh_.set_preserved(r, keep1);
   mesh_.sizing(r) = M1;
 
   if (transfer_.conserve_momentum) {
@@ -303,7 +305,7 @@ double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, cons
 OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& target) {
   Mesh& m = mesh_.mesh();
   if (m.is_removed(v)) return OpStatus::Removed;
-  if (mesh_.pinned(v)) return OpStatus::Pinned;
+  if (mesh_.kept(v)) return OpStatus::Pinned;
   if (on_boundary(m, v)) return OpStatus::BoundaryVertex;
   const Point2 unew(target.x(), target.y());
   const core::SizingTensor Mv = transfer_.metric ? transfer_.metric(target) : mesh_.sizing(v);

@@ -14,8 +14,10 @@ namespace loom::experiments {
 
 void ClothMeshDeleter::operator()(core::ClothMesh* m) const { delete m; }
 
-void set_pinned(core::ClothMesh& mesh, int vertex, bool pinned) {
-  mesh.set_pinned(core::VertexId(static_cast<core::Mesh::size_type>(vertex)), pinned);
+void set_handle_vertex(core::ClothMesh& mesh, int vertex, bool pinned, bool preserved) {
+  const core::VertexId v(static_cast<core::Mesh::size_type>(vertex));
+  mesh.set_pinned(v, pinned);
+  mesh.set_preserved(v, preserved);
 }
 
 ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {

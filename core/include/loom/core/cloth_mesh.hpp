@@ -27,7 +27,9 @@ using SizingTensor = Eigen::Matrix2d;
 // A triangle mesh with flat material coordinates `u` and 3-D world positions `x`
 // (METHOD.md §1). Properties (all created by the constructor, names prefixed "loom:"):
 //   vertex: u (Point2, m), x0 start-of-step position (Point3, m), velocity (Vector3, m/s),
-//           pinned (bool), sizing (SizingTensor, m^-2)
+//           pinned (bool: a hard pin, its motion is prescribed), preserved (bool: kept by
+//           remeshing, never collapsed or relocated; set for every handle vertex, hard or soft),
+//           sizing (SizingTensor, m^-2)
 //   face:   face_sizing (SizingTensor, m^-2)
 // World positions are the Surface_mesh points themselves.
 class ClothMesh {
@@ -41,7 +43,8 @@ class ClothMesh {
   Mesh& mesh() { return mesh_; }
   const Mesh& mesh() const { return mesh_; }
 
-  // Adds a vertex at material point u and world point x, at rest (v = 0, x0 = x), unpinned.
+  // Adds a vertex at material point u and world point x, at rest (v = 0, x0 = x), unpinned and
+  // not preserved.
   VertexId add_vertex(const Point2& u, const Point3& x);
   // Adds a triangle (counter-clockwise in u); returns a null face when CGAL refuses it.
   FaceId add_face(VertexId a, VertexId b, VertexId c);
@@ -57,6 +60,10 @@ class ClothMesh {
   Vector3& velocity(VertexId v) { return vel_[v]; }
   bool pinned(VertexId v) const { return pinned_[v]; }
   void set_pinned(VertexId v, bool p) { pinned_[v] = p; }
+  bool preserved(VertexId v) const { return preserved_[v]; }
+  void set_preserved(VertexId v, bool p) { preserved_[v] = p; }
+  // Remeshing must keep this vertex where it is (pinned or preserved).
+  bool kept(VertexId v) const { return pinned_[v] || preserved_[v]; }
   const SizingTensor& sizing(VertexId v) const { return sizing_[v]; }
   SizingTensor& sizing(VertexId v) { return sizing_[v]; }
 
@@ -84,6 +91,7 @@ class ClothMesh {
   Mesh::Property_map<VertexId, Point3> x0_;
   Mesh::Property_map<VertexId, Vector3> vel_;
   Mesh::Property_map<VertexId, bool> pinned_;
+  Mesh::Property_map<VertexId, bool> preserved_;
   Mesh::Property_map<VertexId, SizingTensor> sizing_;
   Mesh::Property_map<FaceId, SizingTensor> face_sizing_;
 };

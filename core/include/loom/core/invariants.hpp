@@ -18,7 +18,7 @@ struct InvariantReference {
   long euler_characteristic = 0;  // V - E + F
   int boundary_loops = 0;
   double material_area = 0.0;     // m^2
-  std::vector<Eigen::Vector2d> pinned_u;  // material points of pinned vertices
+  std::vector<Eigen::Vector2d> pinned_u;  // material points of pinned or preserved vertices
   // Boundary polyline in u: its segments, and its corners (where the boundary turns, decided
   // exactly), which must survive every operation.
   std::vector<std::array<Eigen::Vector2d, 2>> boundary_segments;

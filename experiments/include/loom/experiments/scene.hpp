@@ -3,6 +3,7 @@
 // collision and remeshing parameters. Parsed strictly into plain structs; see docs/SCENES.md.
 // CGAL-free header.
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,9 @@ struct HandleSpec {
   HoleBox region;
   bool soft = false;
   Motion motion;
+  // Time (s) at which the handle lets its vertices go: from the first step starting at or after
+  // end_time - dt/2 they move freely (and remeshing may remove them). Infinite: never.
+  double end_time = std::numeric_limits<double>::infinity();
 };
 
 struct ObstacleSpec {
@@ -169,6 +173,7 @@ void visit(V& v, HandleSpec& h) {
   v.object("region", h.region, "material-space box selecting vertices");
   v.field("soft", h.soft, "springs (handle_stiffness) instead of hard pins");
   v.object("motion", h.motion, "scripted rigid motion of the handle");
+  v.field("end_time", h.end_time, core::Range::nonnegative(), "s", "release time (absent: never released)");
   v.check(!h.vertices.empty() || h.region_given || !V::reading, "vertices",
           "a handle selects vertices by 'vertices' or 'region'");
 }

@@ -31,7 +31,8 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path);
 std::vector<int> select_handle_vertices(const core::ClothMesh& mesh, const HandleSpec& h,
                                         const std::string& key_path);
 
-// Sets or clears the pinned flag of mesh vertex `vertex` (a mesh vertex index).
-void set_pinned(core::ClothMesh& mesh, int vertex, bool pinned);
+// Sets the flags of handle vertex `vertex` (a mesh vertex index): pinned (a hard handle) and
+// preserved (kept by remeshing; every handle vertex, hard or soft, until its handle is released).
+void set_handle_vertex(core::ClothMesh& mesh, int vertex, bool pinned, bool preserved);
 
 }  // namespace loom::experiments

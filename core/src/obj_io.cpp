@@ -225,4 +225,23 @@ void write_obj(const ClothMesh& cm, const std::string& path, double uv_scale) {
   write_file_atomic(path, os.str());
 }
 
+void write_obj(const MatX3& x, const MatX2& u, const MatX3i& faces, const std::string& path, double uv_scale) {
+  if (u.rows() != x.rows()) throw Error("write_obj: " + std::to_string(x.rows()) + " positions but " +
+                                        std::to_string(u.rows()) + " material coordinates");
+  std::ostringstream out;
+  out << std::setprecision(17);
+  for (int i = 0; i < x.rows(); ++i) out << "v " << x(i, 0) << ' ' << x(i, 1) << ' ' << x(i, 2) << '\n';
+  for (int i = 0; i < u.rows(); ++i) out << "vt " << u(i, 0) / uv_scale << ' ' << u(i, 1) / uv_scale << '\n';
+  for (int f = 0; f < faces.rows(); ++f) {
+    out << 'f';
+    for (int k = 0; k < 3; ++k) {
+      const int v = faces(f, k);
+      if (v < 0 || v >= x.rows()) throw Error("write_obj: face " + std::to_string(f) + " names vertex " + std::to_string(v));
+      out << ' ' << v + 1 << '/' << v + 1;
+    }
+    out << '\n';
+  }
+  write_file_atomic(path, out.str());
+}
+
 }  // namespace loom::core

@@ -125,4 +125,16 @@ Eigen::Vector2d principal_stretch_range(const State& s) {
   return {lo, hi};
 }
 
+std::vector<double> largest_principal_stretches(const State& s) {
+  std::vector<double> out(s.num_faces());
+  Eigen::Matrix<double, 9, 1> xf;
+  Eigen::Vector2d d;
+  for (int f = 0; f < s.num_faces(); ++f) {
+    for (int a = 0; a < 3; ++a) xf.segment<3>(3 * a) = s.x.row(s.faces(f, a)).transpose();
+    principal_stretch::evaluate(xf, beta_of(s, f), d, nullptr);
+    out[f] = d[0];
+  }
+  return out;
+}
+
 }  // namespace loom::physics

@@ -102,6 +102,8 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       st.flips += flip_edges(ops, faces_around(m, r.vertex));
     }
   }
+  if (!st.split_converged)
+    for (EdgeId e : m.edges()) st.invalid_edges_left += ops.edge_size(m.halfedge(e)) > 1;
   // Collapse loop: scan faces, try each edge in either direction, take the first legal
   // collapse, flip locally (§3 step 4).
   for (; st.collapse_rounds < params.collapse_rounds_max; ++st.collapse_rounds) {

@@ -5,8 +5,11 @@
 #include <CGAL/boost/graph/iterator.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "loom/core/cloth_mesh.hpp"
+#include "loom/core/errors.hpp"
 
 namespace loom::remesh {
 
@@ -129,8 +132,21 @@ void compute_vertex_sizing(core::ClothMesh& cm) {
 
 void compute_sizing(core::ClothMesh& cm, const SizingParams& p, const SizingContext& ctx) {
   auto comps = face_sizing_components(cm, p, ctx);
-  for (FaceId f : cm.mesh().faces())
-    cm.face_sizing(f) = clamp_tensor(combine_tensors(comps[f.idx()].enabled(p.criteria), p.combine), p);
+  for (FaceId f : cm.mesh().faces()) {
+    const FaceSizingComponents& c = comps[f.idx()];
+    const std::pair<const char*, const Tensor2*> named[] = {{"curvature_dihedral", &c.curvature_dihedral},
+                                                             {"curvature_normals", &c.curvature_normals},
+                                                             {"compression", &c.compression},
+                                                             {"velocity", &c.velocity},
+                                                             {"obstacle", &c.obstacle}};
+    for (const auto& [name, t] : named)  // NaN or overflow from the cloth's state: a checked error
+      if (!t->allFinite())
+        throw RemeshError("sizing field: the " + std::string(name) + " tensor of face " + std::to_string(f.idx()) +
+                          " is not finite (NaN or overflow in the cloth's positions or velocities)");
+    cm.face_sizing(f) = clamp_tensor(combine_tensors(c.enabled(p.criteria), p.combine), p);
+    if (!cm.face_sizing(f).allFinite())
+      throw RemeshError("sizing field: the combined tensor of face " + std::to_string(f.idx()) + " is not finite");
+  }
   compute_vertex_sizing(cm);
 }
 

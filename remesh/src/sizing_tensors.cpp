@@ -160,7 +160,12 @@ Tensor2 tensor_max(const std::vector<Tensor2>& components) {
         tangent_to_three(ds[i], ds[j], ds[k], cands);
         for (const auto& c : cands) consider(c);
       }
-  assert(std::isfinite(best.radius));
+  if (!std::isfinite(best.radius)) {
+    // Rounding kept every candidate a hair short of enclosing (components of wildly different
+    // magnitude): the disk about the first centre reaching every disk encloses them all.
+    best = {ds[0].centre, 0.0};
+    for (const TensorDisk& d : ds) best.radius = std::max(best.radius, (d.centre - best.centre).norm() + d.radius);
+  }
   return from_disk(best);
 }
 

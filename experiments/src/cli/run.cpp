@@ -29,12 +29,28 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   RemeshStage remeshing(sim.scene(), collisions.obstacles(), uniform);
   collisions.attach(sim);
   RunOutput output(args.get("out"), scene);
+  const bool quiet = args.has("quiet");
+  ProgressReporter progress(out, scene.end_frame, "loom run", quiet ? ProgressMode::Plain : ProgressMode::Auto);
+  // Every failure from here on (the solver, remeshing, separation, a non-finite value, output)
+  // ends the run with DIR/error.txt, DIR/last_good.obj and a summary.json that says it failed.
+  auto fail = [&](const std::string& what, const std::exception& e) {
+    if (!quiet) progress.finish();
+    const std::string message = what + ": " + e.what();
+    try {
+      output.write_failure(sim, message);
+      write_run_summary(output.dir(), message);
+    } catch (const std::exception& again) {
+      err << "loom run: could not write the failure files: " << again.what() << "\n";
+    }
+    err << "loom run: " << message << "\n"
+        << "loom run: last good state written to " << output.dir() << "/last_good.obj (frames up to "
+        << sim.frame() << " are in " << output.dir() << "/frames)\n";
+    return 1;
+  };
   try {
     remeshing.initialise(sim);
-  } catch (const SolverError& e) {
-    output.write_failure(sim, e.what());
-    err << "loom run: start-up remeshing failed: " << e.what() << "\n";
-    return 1;
+  } catch (const std::exception& e) {
+    return fail("start-up remeshing failed", e);
   }
   sim.set_frame_hook([&](Simulation& s, int) {
     using Clock = std::chrono::steady_clock;
@@ -46,35 +62,35 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     remeshing.measure(s);
     s.add_hook_seconds("measurement", std::chrono::duration<double>(Clock::now() - t0).count());
   });
-  FrameTelemetry first = sim.snapshot();
-  collisions.count_penetrations(sim, 0.0);
-  first.extra = sim.telemetry_extra();
-  output.write_frame(sim, first);
-  collisions.obstacles().write_frame(output.dir(), 0, 0.0);
+  try {
+    FrameTelemetry first = sim.snapshot();
+    collisions.count_penetrations(sim, 0.0);
+    first.extra = sim.telemetry_extra();
+    output.write_frame(sim, first);
+    collisions.obstacles().write_frame(output.dir(), 0, 0.0);
+  } catch (const std::exception& e) {
+    return fail("writing frame 0 failed", e);
+  }
 
-  const bool quiet = args.has("quiet");
-  ProgressReporter progress(out, scene.end_frame, "loom run", quiet ? ProgressMode::Plain : ProgressMode::Auto);
   for (int f = 1; f <= scene.end_frame; ++f) {
     FrameTelemetry t;
     try {
       t = sim.advance_frame();
-    } catch (const SolverError& e) {
-      if (!quiet) progress.finish();
-      output.write_failure(sim, e.what());
-      write_run_summary(output.dir());
-      err << "loom run: simulation failed: " << e.what() << "\n"
-          << "loom run: last good state written to " << output.dir() << "/last_good.obj (frames up to "
-          << sim.frame() << " are in " << output.dir() << "/frames)\n";
-      return 1;
+    } catch (const std::exception& e) {
+      return fail("simulation failed", e);
     }
-    // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its wall time).
-    const auto t_out = std::chrono::steady_clock::now();
-    output.write_meshes(sim, t.frame);
-    collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
-    const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count();
-    t.phases.emplace_back("output", out_s);
-    t.wall_s += out_s;
-    output.write_telemetry(t);
+    try {
+      // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its wall time).
+      const auto t_out = std::chrono::steady_clock::now();
+      output.write_meshes(sim, t.frame);
+      collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
+      const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count();
+      t.phases.emplace_back("output", out_s);
+      t.wall_s += out_s;
+      output.write_telemetry(t);
+    } catch (const std::exception& e) {
+      return fail("writing frame " + std::to_string(t.frame) + " failed", e);
+    }
     if (!quiet) progress.update(f);
   }
   if (!quiet) progress.finish();

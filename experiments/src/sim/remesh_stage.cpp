@@ -114,7 +114,13 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
     ctx.obstacles.push_back(queries.back().get());
   }
   const physics::State before = sim.state(c);  // pre-remesh u, x, faces for the side lookup
-  remesh::RemeshStats st = remesh::remesh(mesh, scene_.cloths[c].remesh, ctx);
+  const remesh::RemeshParams& rp = scene_.cloths[c].remesh;
+  remesh::RemeshStats st = remesh::remesh(mesh, rp, ctx);
+  if (!st.split_converged)
+    throw RemeshError("remeshing cloth " + std::to_string(c) + " did not finish: " +
+                      std::to_string(st.invalid_edges_left) + " edges are still longer than 1 in the metric after " +
+                      std::to_string(rp.split_rounds_max) + " split rounds (cloths[" + std::to_string(c) +
+                      "].remesh.split_rounds_max)");
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
@@ -148,6 +154,12 @@ void RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   separation_totals_.pairs += r.pairs;
   separation_totals_.rounds = std::max(separation_totals_.rounds, r.rounds);
   separation_totals_.converged &= r.converged;
+  if (!r.converged)
+    throw SolverError("separation after remeshing cloth " + std::to_string(c) + " did not converge in " +
+                      std::to_string(params.rounds) + " rounds: " + std::to_string(r.remaining_obstacle) +
+                      " cloth-obstacle and " + std::to_string(r.remaining_self) +
+                      " cloth-cloth face pairs still intersect" + r.first_remaining +
+                      " (collision.separation_rounds)");
 }
 
 // METHOD.md §3, separation after remeshing, for obstacles: a split places its vertex at the
@@ -203,6 +215,11 @@ void RemeshStage::measure(Simulation& sim) {
   bool ok = true;
   core::json violations = core::json::array();
   for (int c = 0; c < sim.num_cloths(); ++c) {
+    // The vertices remeshing must keep are those the handles hold now (a released handle's go).
+    if (c < static_cast<int>(references_.size())) {
+      references_[c].pinned_u.clear();
+      for (const Eigen::Vector2d& u : sim.held_material_points(c)) references_[c].pinned_u.push_back(u);
+    }
     core::InvariantReport r = core::check_invariants(sim.mesh(c), c < static_cast<int>(references_.size()) ? &references_[c] : nullptr);
     ok &= r.ok();
     for (std::size_t i = 0; i < r.violations.size() && violations.size() < 10; ++i)

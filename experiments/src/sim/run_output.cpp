@@ -45,11 +45,13 @@ void RunOutput::write_frame(const Simulation& sim, const FrameTelemetry& tel) {
   write_telemetry(tel);
 }
 
-void RunOutput::write_failure(Simulation& sim, const std::string& message) {
-  sim.sync_meshes();  // the states hold the last good step
+void RunOutput::write_failure(const Simulation& sim, const std::string& message) {
+  // From the physics states, which hold the last good step (Simulation restores them on every
+  // failure); the meshes may be half way through a remesh.
   for (int c = 0; c < sim.num_cloths(); ++c) {
     const std::string name = c == 0 ? "last_good.obj" : "last_good_cloth" + std::to_string(c) + ".obj";
-    core::write_obj(sim.mesh(c), (fs::path(dir_) / name).string(), sim.scene().cloths[c].uv_scale);
+    const physics::State& s = sim.state(c);
+    core::write_obj(s.x, s.u, s.faces, (fs::path(dir_) / name).string(), sim.scene().cloths[c].uv_scale);
   }
   core::write_file_atomic((fs::path(dir_) / "error.txt").string(),
                           message + "\n(last good state: time " + std::to_string(sim.time()) + " s, step " +

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 
 #include "loom/core/errors.hpp"
@@ -39,6 +40,7 @@ core::json FrameTelemetry::to_json() const {
                             {"strain_limit_inner", constraint_inner_iterations}};
   j["min_stretch"] = min_stretch;
   j["max_stretch"] = max_stretch;
+  j["max_stretch_p99"] = max_stretch_p99;
   j["dt_halvings"] = dt_halvings;
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   return j;
@@ -56,9 +58,10 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
     rh.cloth = spec.cloth;
     rh.soft = spec.soft;
     rh.motion = spec.motion;
+    rh.end_time = spec.end_time;
     rh.mesh_vertices = select_handle_vertices(*cloths_[spec.cloth].mesh, spec, "handles[" + std::to_string(h) + "]");
-    if (!rh.soft)
-      for (int v : rh.mesh_vertices) set_pinned(*cloths_[spec.cloth].mesh, v, true);
+    // Hard handles pin; every handle vertex, soft ones too, is preserved by remeshing.
+    for (int v : rh.mesh_vertices) set_handle_vertex(*cloths_[spec.cloth].mesh, v, !rh.soft, true);
     handles_.push_back(std::move(rh));
   }
   for (int c = 0; c < num_cloths(); ++c) {
@@ -90,7 +93,7 @@ void Simulation::remap_handles(int c) {
   std::map<std::pair<double, double>, int> by_u;
   for (int i = 0; i < a.num_vertices(); ++i) by_u[{a.u(i, 0), a.u(i, 1)}] = static_cast<int>(a.index.to_mesh[i]);
   for (auto& h : handles_) {
-    if (h.cloth != c || h.rest_u.empty()) continue;  // rest_u is empty while constructing
+    if (h.cloth != c || h.rest_u.empty() || h.released) continue;  // rest_u is empty while constructing
     for (std::size_t k = 0; k < h.rest_u.size(); ++k) {
       auto it = by_u.find({h.rest_u[k].x(), h.rest_u[k].y()});
       if (it == by_u.end())
@@ -98,6 +101,25 @@ void Simulation::remap_handles(int c) {
                           std::to_string(h.rest_u[k].y()) + ") of cloth " + std::to_string(c) +
                           " no longer exists after remeshing");
       h.mesh_vertices[k] = it->second;
+    }
+  }
+}
+
+std::vector<Eigen::Vector2d> Simulation::held_material_points(int c) const {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& h : handles_)
+    if (h.cloth == c && !h.released) out.insert(out.end(), h.rest_u.begin(), h.rest_u.end());
+  return out;
+}
+
+void Simulation::release_handles(double dt) {
+  for (auto& h : handles_) {
+    if (h.released || time_ < h.end_time - 0.5 * dt) continue;
+    h.released = true;
+    Cloth& cl = cloths_[h.cloth];
+    for (int v : h.mesh_vertices) {
+      set_handle_vertex(*cl.mesh, v, false, false);
+      cl.state.pinned[cl.arrays.index.to_dense[v]] = 0;
     }
   }
 }
@@ -121,7 +143,7 @@ physics::StepInputs Simulation::step_inputs(int c, double t_next, double dt) con
   in.forces.handle_stiffness = scene_.integrator.handle_stiffness;
   std::vector<Eigen::Vector3d> soft_targets, pin_targets;
   for (const auto& h : handles_) {
-    if (h.cloth != c) continue;
+    if (h.cloth != c || h.released) continue;
     const Pose pose = motion_pose(h.motion, t_next);
     for (std::size_t k = 0; k < h.mesh_vertices.size(); ++k) {
       const int dense = cl.arrays.index.to_dense[h.mesh_vertices[k]];
@@ -143,6 +165,7 @@ physics::StepInputs Simulation::step_inputs(int c, double t_next, double dt) con
 }
 
 void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, double* phase) {
+  release_handles(dt);
   std::vector<physics::State> saved;
   for (const auto& cl : cloths_) saved.push_back(cl.state);
   const double t_next = time_ + dt;
@@ -163,9 +186,13 @@ void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, dou
           step_hook_(*this, c, time_, dt);
           phase[4] += seconds_since(t_hook);
         }
-      } catch (const SolverError& e) {
+      } catch (const std::exception& e) {
+        // Any failure of the step (the solver, collisions, a non-finite value anywhere) fails it:
+        // it is retried with half the time step, then the frame fails with the last good state.
+        const std::string what = e.what();
+        const std::string step = what.rfind("step ", 0) == 0 ? std::string() : "step " + std::to_string(steps_) + ": ";
         throw SolverError("frame " + std::to_string(frame_ + 1) +
-                          (num_cloths() > 1 ? ", cloth " + std::to_string(c) : std::string()) + ", " + e.what());
+                          (num_cloths() > 1 ? ", cloth " + std::to_string(c) : std::string()) + ", " + step + what);
       }
       phase[0] += r.seconds_assembly;
       phase[1] += r.seconds_solve;
@@ -203,7 +230,18 @@ FrameTelemetry Simulation::advance_frame() {
   for (int s = 0; s < scene_.frame_steps; ++s) step_all(dt, scene_.collision.dt_halvings, tel, phase);
   ++frame_;
   const auto t_hook = Clock::now();
-  if (hook_) hook_(*this, frame_);
+  if (hook_) {
+    // Remeshing, separation and measurement: any failure there (loom::Error, or a standard
+    // exception such as bad_alloc) ends the frame with the states of the last good step.
+    std::vector<physics::State> saved;
+    for (const auto& cl : cloths_) saved.push_back(cl.state);
+    try {
+      hook_(*this, frame_);
+    } catch (const std::exception& e) {
+      for (int c = 0; c < num_cloths(); ++c) cloths_[c].state = saved[c];
+      throw SolverError("frame " + std::to_string(frame_) + " (after step " + std::to_string(steps_) + "): " + e.what());
+    }
+  }
   const double hook_s = seconds_since(t_hook);
   phase[4] += hook_split_[1];
   phase[5] = hook_split_[0];
@@ -228,6 +266,7 @@ FrameTelemetry Simulation::snapshot() const {
   t.time = time_;
   t.steps = steps_;
   t.min_stretch = INFINITY, t.max_stretch = -INFINITY;
+  std::vector<double> largest;
   for (const auto& cl : cloths_) {
     t.vertices += cl.state.num_vertices();
     t.faces += cl.state.num_faces();
@@ -240,6 +279,13 @@ FrameTelemetry Simulation::snapshot() const {
     const Eigen::Vector2d r = physics::principal_stretch_range(cl.state);
     t.min_stretch = std::min(t.min_stretch, r[0]);
     t.max_stretch = std::max(t.max_stretch, r[1]);
+    const std::vector<double> l = physics::largest_principal_stretches(cl.state);
+    largest.insert(largest.end(), l.begin(), l.end());
+  }
+  if (!largest.empty()) {  // the nearest-rank 99th percentile
+    const std::size_t k = std::min(largest.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * largest.size())) - 1);
+    std::nth_element(largest.begin(), largest.begin() + k, largest.end());
+    t.max_stretch_p99 = largest[k];
   }
   for (const char* p : kPhases) t.phases.emplace_back(p, 0.0);
   return t;

@@ -62,7 +62,8 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   std::vector<double> faces, verts, wall;
   std::map<std::string, double> phases;
   std::map<std::string, std::vector<double>> quality;
-  double penetrations = 0, splits = 0, flips = 0, collapses = 0;
+  double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0;
+  double penetrations_max = 0, stretch_max = 0, stretch_p99_max = 0, impacts_max = 0, pairs_max = 0;
   bool invariants_ok = true;
   int frames = 0;
   for (const auto& r : records) {
@@ -77,6 +78,12 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
           if (it->is_number()) phases[it.key()] += it->get<double>();
     }
     penetrations += num(r, "penetrations");
+    penetrations_max = std::max(penetrations_max, num(r, "penetrations"));
+    stretch_max = std::max(stretch_max, num(r, "max_stretch"));
+    stretch_p99_max = std::max(stretch_p99_max, num(r, "max_stretch_p99"));
+    impacts += num(r, "impacts");
+    impacts_max = std::max(impacts_max, num(r, "impacts"));
+    pairs_max = std::max(pairs_max, num(r, "proximity_pairs"));
     splits += num(r, "splits");
     flips += num(r, "flips");
     collapses += num(r, "collapses");
@@ -105,6 +112,12 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   for (const auto& [k, v] : phases) shares[k] = phase_total > 0 ? v / phase_total : 0.0;
   s["phase_shares"] = shares;
   s["penetrations_total"] = penetrations;
+  s["penetrations_max"] = penetrations_max;
+  s["max_stretch_max"] = stretch_max;
+  s["max_stretch_p99_max"] = stretch_p99_max;
+  s["impacts_total"] = impacts;
+  s["impacts_max"] = impacts_max;
+  s["proximity_pairs_max"] = pairs_max;
   s["invariants_ok"] = invariants_ok;
   s["splits"] = splits;
   s["flips"] = flips;
@@ -113,8 +126,10 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   return s;
 }
 
-core::json write_run_summary(const std::string& run_dir) {
+core::json write_run_summary(const std::string& run_dir, const std::string& failure) {
   core::json s = summarize_telemetry(read_telemetry((fs::path(run_dir) / "telemetry.jsonl").string()));
+  s["status"] = failure.empty() ? "completed" : "failed";
+  if (!failure.empty()) s["error"] = failure;
   core::write_file_atomic((fs::path(run_dir) / "summary.json").string(), s.dump(2) + "\n");
   return s;
 }

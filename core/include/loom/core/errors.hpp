@@ -33,6 +33,13 @@ class MeshError : public Error {
   using Error::Error;
 };
 
+// A remesh that cannot be carried out: a non-finite sizing tensor, a split loop that did not
+// reach a valid mesh within its round cap; the message names the face or edge.
+class RemeshError : public Error {
+ public:
+  using Error::Error;
+};
+
 // A configuration value that is unknown, of the wrong type or out of range: carries the key path.
 class ConfigError : public Error {
  public:

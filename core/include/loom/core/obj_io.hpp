@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "loom/core/mesh_arrays.hpp"
 #include "loom/core/soup.hpp"
 
 namespace loom::core {
@@ -41,6 +42,10 @@ ClothMesh read_obj(const std::string& path, const ObjReadOptions& opt = {});
 // truncated frame. Throws loom::Error when the file cannot be written.
 void write_obj(const ClothMesh& mesh, const std::string& path, double uv_scale = 1.0);
 void write_obj(const ClothMesh& mesh, std::ostream& out, double uv_scale = 1.0);
+
+// The same from flat arrays (x n x 3 world, u n x 2 material, faces m x 3 dense indices), e.g. a
+// physics state that has no mesh of its own any more (a run's last good state). Atomic.
+void write_obj(const MatX3& x, const MatX2& u, const MatX3i& faces, const std::string& path, double uv_scale = 1.0);
 
 // Atomically writes `text` to `path` (temporary file beside it, then rename).
 void write_file_atomic(const std::string& path, const std::string& text);

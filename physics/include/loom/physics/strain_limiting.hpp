@@ -44,5 +44,7 @@ ConstraintReport limit_strain(State& state, double dt, const ConstraintSolverPar
 
 // Largest and smallest principal stretch over all faces (diagnostics and tests).
 Eigen::Vector2d principal_stretch_range(const State& state);
+// The largest principal stretch of every face, in face order (telemetry percentiles).
+std::vector<double> largest_principal_stretches(const State& state);
 
 }  // namespace loom::physics

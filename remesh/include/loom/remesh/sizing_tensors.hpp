@@ -55,7 +55,9 @@ Tensor2 from_disk(const TensorDisk& d);
 // smallest disk enclosing the component disks (METHOD.md §2). The enclosing disk is supported
 // by at most three component disks (Welzl's basis lemma); components are few (one per
 // criterion), so every basis of one, two or three disks is tried and the smallest enclosing
-// candidate kept. Returns zero for an empty list.
+// candidate kept. Returns zero for an empty list. Components must be finite (compute_sizing
+// checks them); when rounding leaves no candidate enclosing, a disk that certainly encloses all
+// (centred on the first, reaching every other) is returned.
 Tensor2 tensor_max(const std::vector<Tensor2>& components);
 // Sum of the components (the ablation rule).
 Tensor2 tensor_sum(const std::vector<Tensor2>& components);

@@ -20,7 +20,9 @@ class RunOutput {
   void write_meshes(const Simulation& sim, int frame);
   void write_telemetry(const FrameTelemetry& telemetry);
   void write_frame(const Simulation& sim, const FrameTelemetry& telemetry);
-  void write_failure(Simulation& sim, const std::string& message);
+  // DIR/last_good.obj (further cloths last_good_clothK.obj) from the simulation's states and
+  // DIR/error.txt with the message and the last good time and step.
+  void write_failure(const Simulation& sim, const std::string& message);
   const std::string& dir() const { return dir_; }
   static std::string frame_name(int frame, int cloth);
 

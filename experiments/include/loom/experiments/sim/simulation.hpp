@@ -31,6 +31,7 @@ struct FrameTelemetry {
   int linear_iterations = 0;   // CG iterations this frame (0 with the direct solver)
   int constraint_outer_iterations = 0, constraint_inner_iterations = 0;  // strain limiting
   double min_stretch = 1, max_stretch = 1;  // principal stretches over all faces
+  double max_stretch_p99 = 1;  // 99th percentile over faces of each face's largest principal stretch
   int dt_halvings = 0;                      // steps retried with a smaller time step
   core::json extra = core::json::object();  // keys added by the stages (collisions, remeshing)
   core::json to_json() const;
@@ -41,6 +42,8 @@ struct ResolvedHandle {
   int cloth = 0;
   bool soft = false;
   Motion motion;
+  double end_time = 0;    // s, HandleSpec::end_time
+  bool released = false;  // past end_time: its vertices are free and no longer tracked
   std::vector<int> mesh_vertices;
   std::vector<Eigen::Vector3d> rest_positions;  // world positions at t = 0
   // Material coordinates of the handle's vertices: pinned vertices survive remeshing with their
@@ -95,6 +98,9 @@ class Simulation {
   physics::State& state(int c) { return cloths_[c].state; }
   const physics::State& state(int c) const { return cloths_[c].state; }
   const std::vector<ResolvedHandle>& handles() const { return handles_; }
+  // Material points of the vertices that the active (not yet released) handles of cloth c hold:
+  // remeshing must keep a vertex at each (the invariant checker's pinned_vertex_missing).
+  std::vector<Eigen::Vector2d> held_material_points(int c) const;
 
  private:
   struct Cloth {
@@ -107,6 +113,8 @@ class Simulation {
   // One step of every cloth from time_ over dt, retried as two half steps on failure.
   void step_all(double dt, int halvings_left, FrameTelemetry& tel, double* phase);
   void remap_handles(int c);
+  // Releases every handle whose end_time has come by the start of a step of length dt.
+  void release_handles(double dt);
 
   Scene scene_;
   std::vector<Cloth> cloths_;

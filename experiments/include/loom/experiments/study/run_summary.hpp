@@ -1,8 +1,10 @@
 #pragma once
 // A run's totals, computed from DIR/telemetry.jsonl and written to DIR/summary.json:
 // frames, wall_s, faces_mean, faces_max, vertices_mean, vertices_max, s_per_frame_median,
-// phase_shares (share of the summed phase times), penetrations_total, invariants_ok (all frames),
-// splits/flips/collapses totals, and quality medians over frames when telemetry has them.
+// phase_shares (share of the summed phase times), penetrations_total and penetrations_max,
+// invariants_ok (all frames), splits/flips/collapses totals, max_stretch_max and
+// max_stretch_p99_max (the worst frame), impacts_total and impacts_max, proximity_pairs_max, and
+// quality medians over frames when telemetry has them.
 #include <string>
 #include <vector>
 
@@ -19,8 +21,9 @@ std::vector<core::json> read_telemetry(const std::string& path);
 // The summary of telemetry records (frame 0, the initial state, counts for sizes but not time).
 core::json summarize_telemetry(const std::vector<core::json>& records);
 
-// Computes and writes RUN_DIR/summary.json atomically; returns it.
-core::json write_run_summary(const std::string& run_dir);
+// Computes and writes RUN_DIR/summary.json atomically; returns it. `status` is "completed", or
+// "failed" with `error` the failure's message when one is given.
+core::json write_run_summary(const std::string& run_dir, const std::string& failure = "");
 
 // RUN_DIR/summary.json, or the summary computed from telemetry when the file is absent.
 core::json load_run_summary(const std::string& run_dir);

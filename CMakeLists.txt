@@ -58,6 +58,11 @@ target_link_libraries(loom_remesh PUBLIC loom::core)
 # core's CGAL-free headers (checked by the before-stop hook and tests/experiments/layout_test).
 loom_module(physics)
 target_link_libraries(loom_physics PUBLIC loom::core Eigen3::Eigen PkgConfig::GMP)
+# CHOLMOD (SuiteSparse): Debian ships neither a CMake package nor a .pc file for it.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+target_include_directories(loom_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(loom_physics PUBLIC ${CHOLMOD_LIBRARY})
 
 loom_module(experiments)
 target_link_libraries(loom_experiments PUBLIC loom::core loom::remesh loom::physics PNG::PNG

@@ -1,5 +1,6 @@
 // Google Benchmark: force + Hessian assembly and one full implicit step (METHOD.md §4) on
-// hanging sheets of about 1k, 10k and 100k vertices, with the growth exponent of the time per
+// hanging sheets of about 1k, 5k, 10k and 100k vertices (CHOLMOD supernodal, Eigen's simplicial
+// LDLT, CG with three preconditioners), with the growth exponent of the time per
 // call (CPU time: the machine is shared) between sizes, log(t2/t1) / log(n2/n1) (1 = linear),
 // printed after the table. BM_StepMultigrid is CG with the smoothed-aggregation multigrid
 // preconditioner (physics/multigrid.hpp); it has a mid size too, 181² = 32761 vertices.
@@ -84,6 +85,7 @@ void step_benchmark(benchmark::State& st, physics::LinearSolver solver,
   st.counters["vertices"] = s.num_vertices();
   st.counters["cg_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
+void BM_StepCholmod(benchmark::State& st) { step_benchmark(st, physics::LinearSolver::Cholmod); }
 void BM_StepCholesky(benchmark::State& st) { step_benchmark(st, physics::LinearSolver::Cholesky); }
 void BM_StepCG(benchmark::State& st) { step_benchmark(st, physics::LinearSolver::ConjugateGradient); }
 void BM_StepCGJacobi(benchmark::State& st) {
@@ -113,10 +115,11 @@ void BM_MultigridSetup(benchmark::State& st) {
 
 // 32² = 1024, 100² = 10000, 316² = 99856 vertices
 BENCHMARK(BM_Assembly)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepCholmod)->Arg(31)->Arg(70)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepCholesky)->Arg(31)->Arg(70)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCG)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepCGJacobi)->Arg(31)->Arg(99)->Arg(315)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(99)->Arg(180)->Arg(315)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepMultigrid)->Arg(31)->Arg(70)->Arg(99)->Arg(180)->Arg(315)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridSetup)->Arg(31)->Arg(99)->Arg(180)->Unit(benchmark::kMillisecond);
 
 // Console output plus the growth exponents between consecutive sizes of each benchmark.

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/physics/cholmod_solver.hpp"
 #include "loom/physics/multigrid.hpp"
 #include "loom/physics/nested_dissection.hpp"
 #include "loom/physics/strain_limiting.hpp"
@@ -111,7 +112,9 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   // ---- linear solve
   t0 = Clock::now();
   Eigen::VectorXd dv;
-  if (params_.linear_solver == LinearSolver::Cholesky)
+  if (params_.linear_solver == LinearSolver::Cholmod)
+    solve_cholmod(in, rhs, dv, rep);
+  else if (params_.linear_solver == LinearSolver::Cholesky)
     solve_direct(state, in, rhs, dv, rep);
   else
     solve_cg(state, in, rhs, dv, rep);
@@ -202,6 +205,28 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
     dv = nd_perm_.transpose() * ldlt_nd_.solve(nd_perm_ * rhs);
   else
     dv = ldlt_.solve(rhs);
+  rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
+}
+
+void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep) {
+  Eigen::SparseMatrix<double>& A = matrix_.matrix();
+  if (!A.isCompressed()) A.makeCompressed();
+  if (!cholmod_) cholmod_ = std::make_unique<CholmodSolver>();
+  try {
+    if (analysed_builds_ != matrix_.pattern_builds() || !cholmod_->analyzed()) {  // once per pattern
+      cholmod_->analyze(A);
+      analysed_builds_ = matrix_.pattern_builds();
+    }
+    const long bad = cholmod_->factorize(A);
+    if (bad >= 0)
+      throw SolverError(at_step(in.step_index) + "singular system matrix: not positive definite at vertex " +
+                        std::to_string(bad / 3) + " coordinate " + std::to_string(bad % 3) +
+                        " (zero mass and no stiffness, or a NaN in the matrix)");
+    dv = cholmod_->solve(rhs);
+  } catch (const SolverError& e) {
+    const std::string what = e.what();
+    throw SolverError(what.rfind("step ", 0) == 0 ? what : at_step(in.step_index) + what);
+  }
   rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
 }
 

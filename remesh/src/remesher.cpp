@@ -164,10 +164,13 @@ void apply_metric(core::ClothMesh& cm, const MetricField& metric) {
 }
 
 RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const SizingContext& ctx) {
-  compute_sizing(cm, params.sizing, ctx);  // METHOD.md §3 step 1
+  SizingStats sizing;
+  compute_sizing(cm, params.sizing, ctx, &sizing);  // METHOD.md §3 step 1
   AttributeTransfer t;
   t.conserve_momentum = params.conserve_momentum;
-  return run_remesh(cm, params, t);
+  RemeshStats st = run_remesh(cm, params, t);
+  st.sizing = sizing;
+  return st;
 }
 
 RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const MetricField& metric) {

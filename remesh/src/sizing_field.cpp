@@ -130,8 +130,9 @@ void compute_vertex_sizing(core::ClothMesh& cm) {
   }
 }
 
-void compute_sizing(core::ClothMesh& cm, const SizingParams& p, const SizingContext& ctx) {
+void compute_sizing(core::ClothMesh& cm, const SizingParams& p, const SizingContext& ctx, SizingStats* stats) {
   auto comps = face_sizing_components(cm, p, ctx);
+  double shares[6] = {0, 0, 0, 0, 0, 0}, at_min = 0, total = 0;
   for (FaceId f : cm.mesh().faces()) {
     const FaceSizingComponents& c = comps[f.idx()];
     const std::pair<const char*, const Tensor2*> named[] = {{"curvature_dihedral", &c.curvature_dihedral},
@@ -146,6 +147,23 @@ void compute_sizing(core::ClothMesh& cm, const SizingParams& p, const SizingCont
     cm.face_sizing(f) = clamp_tensor(combine_tensors(c.enabled(p.criteria), p.combine), p);
     if (!cm.face_sizing(f).allFinite())
       throw RemeshError("sizing field: the combined tensor of face " + std::to_string(f.idx()) + " is not finite");
+    if (stats) {
+      const double area = cm.material_area(f);
+      int dominant = 5;  // none: every criterion is coarser than size_max
+      double largest = 1 / (p.size_max * p.size_max);
+      for (int k = 0; k < 5; ++k) {
+        const double l = eigenvalues(*named[k].second)[1];
+        if (l > largest) largest = l, dominant = k;
+      }
+      shares[dominant] += area;
+      // clamp_tensor caps eigenvalues at exactly 1/size_min²: compare with a relative margin
+      if (eigenvalues(cm.face_sizing(f))[1] >= (1 - 1e-9) / (p.size_min * p.size_min)) at_min += area;
+      total += area;
+    }
+  }
+  if (stats && total > 0) {
+    *stats = SizingStats{shares[0] / total, shares[1] / total, shares[2] / total, shares[3] / total,
+                         shares[4] / total, shares[5] / total, at_min / total};
   }
   compute_vertex_sizing(cm);
 }

@@ -36,7 +36,7 @@ TEST(Integrator, MomentumIsConservedWithoutExternalForce) {
   const auto seed = loom::test::test_seed(404);
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
-  for (auto solver : {LinearSolver::Cholesky, LinearSolver::ConjugateGradient}) {
+  for (auto solver : {LinearSolver::Cholmod, LinearSolver::Cholesky, LinearSolver::ConjugateGradient}) {
     State s = loom::test::sheet_state(5, 4, 1.0, 0.8, soft_material());
     loom::test::jiggle(s, rng, 0.05);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
@@ -134,12 +134,16 @@ TEST(Integrator, SingularSystemNamesStepAndVertex) {
   m.k0 = m.k1 = m.k2 = m.k3 = 0, m.bending = 0;  // no stiffness at all
   State s = loom::test::sheet_state(2, 2, 1.0, 1.0, m);
   s.mass[4] = 0.0;  // a massless, stiffness-free vertex: a zero row
-  Integrator integ;
   StepInputs in;
   in.step_index = 12;
   const MatX3 before = s.x;
-  expect_error_contains([&] { integ.step(s, in); }, {"step 12", "singular", "vertex 4"});
-  EXPECT_EQ(s.x, before) << "a failed step must leave the state as it was";
+  for (LinearSolver direct : {LinearSolver::Cholmod, LinearSolver::Cholesky}) {
+    IntegratorParams ip;
+    ip.linear_solver = direct;
+    Integrator integ(ip);
+    expect_error_contains([&] { integ.step(s, in); }, {"step 12", "singular", "vertex 4"});
+    EXPECT_EQ(s.x, before) << "a failed step must leave the state as it was";
+  }
   IntegratorParams cg;
   cg.linear_solver = LinearSolver::ConjugateGradient;
   Integrator icg(cg);

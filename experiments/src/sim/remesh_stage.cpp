@@ -124,6 +124,13 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
+  if (c == 0) {
+    const remesh::SizingStats& z = st.sizing;
+    sim.telemetry_extra()["sizing_dominant"] = {
+        {"curvature_dihedral", z.curvature_dihedral}, {"curvature_normals", z.curvature_normals},
+        {"compression", z.compression}, {"velocity", z.velocity}, {"obstacle", z.obstacle}, {"none", z.none},
+        {"at_size_min", z.at_size_min}};
+  }
   auto t0 = std::chrono::steady_clock::now();
   if (scene_.collision.enabled) counts[3] += separate_from_obstacles(mesh, queries);
   double separation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

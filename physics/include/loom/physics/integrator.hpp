@@ -21,6 +21,7 @@
 
 namespace loom::physics {
 
+class CholmodSolver;
 class Multigrid;
 
 struct StepInputs {
@@ -56,6 +57,7 @@ class Integrator {
  private:
   void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
                     Eigen::VectorXd& dv, StepReport& rep);
+  void solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
   void solve_cg(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
                 StepReport& rep);
 
@@ -69,6 +71,7 @@ class Integrator {
   Eigen::SparseMatrix<double> nd_matrix_;
   std::vector<int> nd_source_slot_;  // value slot of A that each value of P A Pᵀ copies
   long analysed_builds_ = -1;  // matrix_.pattern_builds() at the last symbolic analysis
+  std::unique_ptr<CholmodSolver> cholmod_;  // linear_solver cholmod
   Eigen::VectorXd last_dv_;    // previous step's Δv (CG warm start)
   // multigrid preconditioner: hierarchy set up at matrix_.pattern_builds() == multigrid_builds_
   std::unique_ptr<Multigrid> multigrid_;

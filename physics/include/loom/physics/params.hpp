@@ -24,7 +24,9 @@ struct Material {
 };
 
 // The linear solve of the implicit step.
-enum class LinearSolver { Cholesky, ConjugateGradient };
+// cholmod: supernodal Cholesky (SuiteSparse CHOLMOD); cholesky: Eigen's simplicial LDLᵀ with the
+// `ordering` below; cg: preconditioned conjugate gradients.
+enum class LinearSolver { Cholmod, Cholesky, ConjugateGradient };
 enum class CgPreconditioner { Diagonal, IncompleteCholesky, Multigrid };
 // Smoothed-aggregation algebraic multigrid preconditioner of CG (physics/multigrid.hpp).
 struct MultigridParams {
@@ -40,7 +42,7 @@ struct MultigridParams {
 };
 enum class FillOrdering { NestedDissection, Amd };
 struct IntegratorParams {
-  LinearSolver linear_solver = LinearSolver::Cholesky;
+  LinearSolver linear_solver = LinearSolver::Cholmod;
   FillOrdering ordering = FillOrdering::NestedDissection;  // of the Cholesky factorisation
   int dissection_leaf_size = 64;   // vertices per nested-dissection leaf
   double cg_tolerance = 1e-8;      // relative residual
@@ -119,11 +121,11 @@ void visit(V& v, MultigridParams& p) {
 template <class V>
 void visit(V& v, IntegratorParams& p) {
   v.choice("linear_solver", p.linear_solver,
-           {{"cholesky", LinearSolver::Cholesky}, {"cg", LinearSolver::ConjugateGradient}},
-           "sparse direct or preconditioned CG");
+           {{"cholmod", LinearSolver::Cholmod}, {"cholesky", LinearSolver::Cholesky}, {"cg", LinearSolver::ConjugateGradient}},
+           "supernodal Cholesky (CHOLMOD), simplicial LDLT (Eigen) or preconditioned CG");
   v.choice("ordering", p.ordering,
            {{"nested_dissection", FillOrdering::NestedDissection}, {"amd", FillOrdering::Amd}},
-           "fill-reducing ordering of the Cholesky factorisation");
+           "fill-reducing ordering of the simplicial LDLT (linear_solver cholesky; CHOLMOD picks its own)");
   v.field("dissection_leaf_size", p.dissection_leaf_size, core::Range::at_least(1), "",
           "vertices per nested-dissection leaf");
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");

@@ -22,6 +22,7 @@ struct RemeshStats {
   int collapse_rounds = 0;
   bool split_converged = false;     // no edge of size > 1 left
   long invalid_edges_left = 0;      // edges of size > 1 when the split loop hit split_rounds_max
+  SizingStats sizing;               // what drove the sizing field (dynamic remeshing only)
   bool collapse_converged = false;  // a full pass found no legal collapse
   long operations() const { return splits + flips + collapses; }
 };

@@ -32,9 +32,20 @@ struct FaceSizingComponents {
 // Components for every face, indexed by the face's raw index (removed faces hold zeros).
 std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& mesh, const SizingParams& p,
                                                          const SizingContext& ctx = {});
+// Which criterion asks for the finest size, as shares of the material area (sum 1): per face,
+// the criterion whose tensor has the largest eigenvalue, or `none` when every criterion asks for
+// less than size_max; `at_size_min` is the share whose combined tensor was clamped at size_min.
+// Ablation studies read it to see what drives refinement.
+struct SizingStats {
+  double curvature_dihedral = 0, curvature_normals = 0, compression = 0, velocity = 0, obstacle = 0, none = 0;
+  double at_size_min = 0;
+};
+
 // Combines (tensor max or sum) and clamps the components of every face into face_sizing, then
-// sets every vertex's sizing to the area-weighted mean of its faces' tensors.
-void compute_sizing(core::ClothMesh& mesh, const SizingParams& p, const SizingContext& ctx = {});
+// sets every vertex's sizing to the area-weighted mean of its faces' tensors. Throws RemeshError
+// naming the face and criterion when a tensor is not finite.
+void compute_sizing(core::ClothMesh& mesh, const SizingParams& p, const SizingContext& ctx = {},
+                    SizingStats* stats = nullptr);
 // Vertex sizing = material-area-weighted mean of the incident face tensors.
 void compute_vertex_sizing(core::ClothMesh& mesh);
 

@@ -9,8 +9,9 @@
 // intersecting face pair (cloth-obstacle, cloth-cloth) separated by physics::response::separate,
 // the cloth-cloth side taken from the pre-remesh mesh at the same material point.
 // Telemetry per frame: splits, flips, collapses, separation_moves, separation_pairs,
-// separation_rounds, separation_converged, quality (remesh::quality_to_json of cloth 0),
-// invariants_ok. CGAL-free header.
+// separation_rounds, separation_converged, sizing_dominant (remesh::SizingStats of cloth 0: the
+// area share each criterion drives, and the share at size_min), quality
+// (remesh::quality_to_json of cloth 0), invariants_ok. CGAL-free header.
 #include <memory>
 #include <vector>
 

@@ -1,0 +1,37 @@
+#pragma once
+// Supernodal sparse Cholesky (CHOLMOD, SuiteSparse) for the implicit step's symmetric
+// positive-definite system (METHOD.md §4). The symbolic analysis (fill-reducing ordering and
+// supernode structure) depends only on the sparsity pattern, so it is done once per pattern
+// (after a remesh); each step refactors numerically. CHOLMOD's headers stay in the .cpp.
+#include <memory>
+
+#include <Eigen/Sparse>
+
+namespace loom::physics {
+
+class CholmodSolver {
+ public:
+  CholmodSolver();
+  ~CholmodSolver();
+  CholmodSolver(const CholmodSolver&) = delete;
+  CholmodSolver& operator=(const CholmodSolver&) = delete;
+
+  // Symbolic analysis of A's pattern (square, compressed; the lower triangle is read). Throws
+  // SolverError when CHOLMOD fails.
+  void analyze(const Eigen::SparseMatrix<double>& A);
+  bool analyzed() const;
+  // Numeric factorisation A = L Lᵀ with the analysed pattern. Returns -1 on success, else the
+  // row of A (its own numbering) at which A was found not positive definite.
+  long factorize(const Eigen::SparseMatrix<double>& A);
+  // Solves A x = b with the last successful factorisation.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  // Nonzeros of L and floating-point operations of the factorisation (from the analysis).
+  double factor_nonzeros() const;
+  double factor_flops() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace loom::physics

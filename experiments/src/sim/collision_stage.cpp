@@ -2,6 +2,7 @@
 
 #include "loom/core/errors.hpp"
 #include <algorithm>
+#include <chrono>
 
 #include "loom/physics/collision/bvh.hpp"
 #include "loom/physics/collision/obstacle_proximity.hpp"
@@ -13,6 +14,17 @@
 namespace loom::experiments {
 
 namespace col = physics::collision;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+// Adds s seconds to telemetry extra["collision_seconds"][key] (the collisions phase, split).
+void add_seconds(core::json& extra, const char* key, double s) {
+  core::json& split = extra["collision_seconds"];
+  if (!split.is_object()) split = core::json::object();
+  split[key] = split.value(key, 0.0) + s;
+}
+}  // namespace
 
 CollisionStage::CollisionStage(const Scene& scene)
     : obstacles_(scene), params_(scene.collision), solver_(scene.solver) {
@@ -50,6 +62,7 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
   col::SweptMesh& cm = cloth_mesh(s, c);
   auto& pairs = in.forces.repulsion_pairs;
   int obstacle_pairs = 0;
+  auto t0 = Clock::now();
   for (int k = 0; k < obstacles_.size(); ++k) {
     // Predictive (obstacle_proximity.hpp): the cloth now against the obstacle at the step's end.
     const core::MatX3 start = obstacles_.positions(k, t);
@@ -63,6 +76,9 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
     pairs.insert(pairs.end(), found.begin(), found.end());
     obstacle_pairs += static_cast<int>(found.size());
   }
+  core::json& extra = sim.telemetry_extra();
+  add_seconds(extra, "proximity_obstacle", seconds_since(t0));
+  t0 = Clock::now();
   int self_pairs = 0;
   if (params_.self_collisions) {
     const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance, params_.self_pairs_interior_only), params_.friction_cloth);
@@ -72,7 +88,7 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
   in.forces.repulsion_stiffness = params_.repulsion_stiffness;
   in.forces.repulsion_thickness = params_.repulsion_thickness;
   in.forces.friction_min_slip_speed = params_.friction_min_slip_speed;
-  core::json& extra = sim.telemetry_extra();
+  add_seconds(extra, "proximity_self", seconds_since(t0));
   extra["proximity_pairs"] = extra.value("proximity_pairs", 0) + obstacle_pairs + self_pairs;
   extra["proximity_pairs_obstacle"] = extra.value("proximity_pairs_obstacle", 0) + obstacle_pairs;
   extra["proximity_pairs_self"] = extra.value("proximity_pairs_self", 0) + self_pairs;
@@ -91,8 +107,13 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
     obs.push_back(std::move(o));
   }
   physics::State& state = sim.state(c);
-  physics::response::ImpactZoneReport r = physics::response::resolve_impacts(state, obs, dt, params_, solver_, ccd_);
+  const auto t0 = Clock::now();
+  physics::response::ImpactZoneReport r =
+      physics::response::resolve_impacts(state, obs, dt, params_, solver_, ccd_, &cloth_mesh(state, c));
   core::json& extra = sim.telemetry_extra();
+  add_seconds(extra, "impact_zones", seconds_since(t0));
+  add_seconds(extra, "impact_detection", r.seconds_detection);
+  add_seconds(extra, "impact_solve", r.seconds_solve);
   extra["impacts"] = extra.value("impacts", 0) + r.impacts;
   extra["impacts_self"] = extra.value("impacts_self", 0) + r.self_impacts;
   extra["impact_max_displacement"] = std::max(extra.value("impact_max_displacement", 0.0), r.max_displacement);
@@ -105,6 +126,7 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
 }
 
 int CollisionStage::count_penetrations(Simulation& sim, double t) {
+  const auto t0 = Clock::now();
   int total = 0, self = 0;
   for (int c = 0; c < sim.num_cloths(); ++c) {
     const physics::State& s = sim.state(c);
@@ -121,6 +143,7 @@ int CollisionStage::count_penetrations(Simulation& sim, double t) {
   sim.telemetry_extra()["penetrations"] = total + self;
   sim.telemetry_extra()["penetrations_obstacle"] = total;
   sim.telemetry_extra()["penetrations_self"] = self;
+  add_seconds(sim.telemetry_extra(), "penetration_count", seconds_since(t0));
   return total + self;
 }
 

@@ -2,6 +2,7 @@
 #include "loom/physics/collision/bvh.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -127,7 +128,36 @@ void SweptMesh::update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, dou
 
 namespace {
 
-void sort_pairs(std::vector<std::array<int, 2>>& p) { std::sort(p.begin(), p.end()); }
+// Sorts index pairs lexicographically: an LSD radix sort on (first, second) as one 64-bit key,
+// 16 bits a pass, passes whose digit is the same for every key skipped. Candidate lists run to
+// hundreds of thousands of pairs per step; comparison sorting them was a tenth of a run's time.
+void sort_pairs(std::vector<std::array<int, 2>>& p) {
+  const std::size_t n = p.size();
+  if (n < 64) {
+    std::sort(p.begin(), p.end());
+    return;
+  }
+  std::vector<std::uint64_t> keys(n), tmp(n);
+  std::uint64_t all_or = 0, all_and = ~std::uint64_t(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    keys[i] = (std::uint64_t(std::uint32_t(p[i][0])) << 32) | std::uint32_t(p[i][1]);
+    all_or |= keys[i], all_and &= keys[i];
+  }
+  std::vector<std::size_t> count(1 << 16);
+  for (int shift = 0; shift < 64; shift += 16) {
+    if ((((all_or ^ all_and) >> shift) & 0xffff) == 0) continue;  // every key has this digit
+    std::fill(count.begin(), count.end(), 0);
+    for (std::uint64_t k : keys) ++count[(k >> shift) & 0xffff];
+    std::size_t sum = 0;
+    for (std::size_t& c : count) {
+      const std::size_t here = c;
+      c = sum, sum += here;
+    }
+    for (std::uint64_t k : keys) tmp[count[(k >> shift) & 0xffff]++] = k;
+    keys.swap(tmp);
+  }
+  for (std::size_t i = 0; i < n; ++i) p[i] = {int(keys[i] >> 32), int(keys[i] & 0xffffffffu)};
+}
 
 bool face_has(const Eigen::MatrixXi& faces, int f, int v) {
   return faces(f, 0) == v || faces(f, 1) == v || faces(f, 2) == v;

@@ -10,6 +10,7 @@
 #include <gmpxx.h>
 
 #include "loom/core/errors.hpp"
+#include "loom/physics/collision/proximity.hpp"
 
 namespace loom::physics::collision {
 namespace {
@@ -99,19 +100,31 @@ struct Polynomial {
   Term terms[kCoefficients];
   const Pair* pair = nullptr;
 
-  // Extra separating directions: the face normal (VF) or the edges' cross product (EE) at t = 0
-  // and t = 1, scaled so the largest component is 1 (any direction is valid; none if zero).
+  // Extra separating directions, each scaled so its largest component is 1 (any fixed direction
+  // is valid; a zero one is skipped): the face normal (VF) or the edges' cross product (EE) at
+  // t = 0 and t = 1, and the direction between the primitives' closest points at t = 0 and
+  // t = 1. The last two exclude at the root box most candidates of a broad phase (neighbours a
+  // few triangles apart in a cloth, separated in its plane, where no coordinate axis nor plane
+  // normal separates them).
   std::vector<Eigen::Vector3d> directions;
 
   explicit Polynomial(const Pair& q) : pair(&q) {
     coefficient_terms(q.kind, terms);
+    auto add = [&](const Eigen::Vector3d& n) {
+      const double m = n.cwiseAbs().maxCoeff();
+      if (m > 0 && std::isfinite(m)) directions.push_back(n / m);
+    };
     for (int s = 0; s < 2; ++s) {
       Eigen::Vector3d x[4];
       for (int k = 0; k < 4; ++k) x[k] = Eigen::Vector3d(q.x[k][s][0], q.x[k][s][1], q.x[k][s][2]);
-      const Eigen::Vector3d n =
-          q.kind == Kind::VertexFace ? (x[2] - x[1]).cross(x[3] - x[1]) : (x[1] - x[0]).cross(x[3] - x[2]);
-      const double m = n.cwiseAbs().maxCoeff();
-      if (m > 0 && std::isfinite(m)) directions.push_back(n / m);
+      add(q.kind == Kind::VertexFace ? (x[2] - x[1]).cross(x[3] - x[1]) : (x[1] - x[0]).cross(x[3] - x[2]));
+      if (q.kind == Kind::VertexFace) {
+        const Eigen::Vector3d w = closest_point_triangle(x[0], x[1], x[2], x[3]);
+        add(x[0] - (w[0] * x[1] + w[1] * x[2] + w[2] * x[3]));
+      } else {
+        const Eigen::Vector2d st = closest_points_segments(x[0], x[1], x[2], x[3]);
+        add((x[0] + st[0] * (x[1] - x[0])) - (x[2] + st[1] * (x[3] - x[2])));
+      }
     }
     for (int c = 0; c < 3; ++c)
       for (int m = 0; m < kCoefficients; ++m) {

@@ -69,24 +69,30 @@ void sort_impacts(std::vector<Impact>& v) {
 }  // namespace
 
 std::vector<Impact> self_impacts(SweptMesh& mesh, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1,
-                                 const CcdParams& params) {
+                                 const CcdParams& params, const std::vector<std::uint8_t>* active) {
   mesh.update(x0, x1, 0.0);
   const CandidatePairs c = self_candidate_pairs(mesh);
   std::vector<Impact> out;
   const auto& F = mesh.faces();
   auto ref = [&](int v) { return Ref{&x0, &x1, v, false}; };
-  for (const auto& [v, f] : c.vertex_face) vertex_face({ref(v), ref(F(f, 0)), ref(F(f, 1)), ref(F(f, 2))}, params, out);
+  auto any_active = [&](int a, int b, int d, int e) {
+    return !active || (*active)[a] || (*active)[b] || (*active)[d] || (*active)[e];
+  };
+  for (const auto& [v, f] : c.vertex_face)
+    if (any_active(v, F(f, 0), F(f, 1), F(f, 2)))
+      vertex_face({ref(v), ref(F(f, 0)), ref(F(f, 1)), ref(F(f, 2))}, params, out);
   for (const auto& [e, g] : c.edge_edge) {
     const auto& p = mesh.edges()[e];
     const auto& q = mesh.edges()[g];
-    edge_edge({ref(p[0]), ref(p[1]), ref(q[0]), ref(q[1])}, params, out);
+    if (any_active(p[0], p[1], q[0], q[1])) edge_edge({ref(p[0]), ref(p[1]), ref(q[0]), ref(q[1])}, params, out);
   }
   sort_impacts(out);
   return out;
 }
 
 std::vector<Impact> impacts_between(SweptMesh& a, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, SweptMesh& b,
-                                    const Eigen::MatrixXd& y0, const Eigen::MatrixXd& y1, const CcdParams& params) {
+                                    const Eigen::MatrixXd& y0, const Eigen::MatrixXd& y1, const CcdParams& params,
+                                    const std::vector<std::uint8_t>* active) {
   a.update(x0, x1, 0.0);
   b.update(y0, y1, 0.0);
   const CandidatePairs c = candidate_pairs(a, b);
@@ -95,12 +101,15 @@ std::vector<Impact> impacts_between(SweptMesh& a, const Eigen::MatrixXd& x0, con
   auto rb = [&](int v) { return Ref{&y0, &y1, v, true}; };
   const auto& Fa = a.faces();
   const auto& Fb = b.faces();
-  for (const auto& [v, f] : c.vertex_face) vertex_face({ra(v), rb(Fb(f, 0)), rb(Fb(f, 1)), rb(Fb(f, 2))}, params, out);
-  for (const auto& [f, v] : c.face_vertex) vertex_face({rb(v), ra(Fa(f, 0)), ra(Fa(f, 1)), ra(Fa(f, 2))}, params, out);
+  auto on = [&](int v) { return !active || (*active)[v]; };
+  for (const auto& [v, f] : c.vertex_face)
+    if (on(v)) vertex_face({ra(v), rb(Fb(f, 0)), rb(Fb(f, 1)), rb(Fb(f, 2))}, params, out);
+  for (const auto& [f, v] : c.face_vertex)
+    if (on(Fa(f, 0)) || on(Fa(f, 1)) || on(Fa(f, 2))) vertex_face({rb(v), ra(Fa(f, 0)), ra(Fa(f, 1)), ra(Fa(f, 2))}, params, out);
   for (const auto& [e, g] : c.edge_edge) {
     const auto& p = a.edges()[e];
     const auto& q = b.edges()[g];
-    edge_edge({ra(p[0]), ra(p[1]), rb(q[0]), rb(q[1])}, params, out);
+    if (on(p[0]) || on(p[1])) edge_edge({ra(p[0]), ra(p[1]), rb(q[0]), rb(q[1])}, params, out);
   }
   sort_impacts(out);
   return out;

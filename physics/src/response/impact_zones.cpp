@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <chrono>
 #include <memory>
 #include <numeric>
 
@@ -83,7 +84,8 @@ Vec3 lerp(const MatX3& a, const MatX3& b, int i, double t) {
 
 std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& faces,
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
-                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh) {
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh,
+                                 const std::vector<std::uint8_t>* active) {
   std::vector<Impact> out;
   const Eigen::MatrixXd cx0 = x0, cx1 = x;
   std::unique_ptr<collision::SweptMesh> own_cloth;
@@ -93,7 +95,7 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
   }
   collision::SweptMesh& cm = *cloth_mesh;
   if (self_collisions) {
-    for (const collision::Impact& c : collision::self_impacts(cm, cx0, cx1, ccd)) {
+    for (const collision::Impact& c : collision::self_impacts(cm, cx0, cx1, ccd, active)) {
       auto pos = [&](int k, double t) { return lerp(x0, x, c.vertices[k], t); };
       out.push_back(make_impact(c, c.vertices, pos, true));
     }
@@ -113,7 +115,7 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
     }
     surface->update(o.x1);
     for (const collision::Impact& c :
-         collision::impacts_between(cm, cx0, cx1, *om, Eigen::MatrixXd(o.x0), Eigen::MatrixXd(o.x1), ccd)) {
+         collision::impacts_between(cm, cx0, cx1, *om, Eigen::MatrixXd(o.x0), Eigen::MatrixXd(o.x1), ccd, active)) {
       std::array<int, 4> cloth;
       for (int k = 0; k < 4; ++k) cloth[k] = c.second_mesh[k] ? -1 : c.vertices[k];
       auto pos = [&](int k, double t) {
@@ -128,6 +130,9 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
 int find_root(std::vector<int>& p, int i) {
   while (p[i] != i) i = p[i] = p[p[i]];
   return i;
@@ -137,7 +142,7 @@ int find_root(std::vector<int>& p, int i) {
 
 ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obstacles, double dt,
                                  const CollisionParams& cp, const ConstraintSolverParams& solver,
-                                 const collision::CcdParams& ccd) {
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cached_mesh) {
   ImpactZoneReport rep;
   const int n = s.num_vertices();
   const MatX3 predicted = s.x;
@@ -146,10 +151,20 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
   std::iota(zone_of.begin(), zone_of.end(), 0);
   std::vector<char> in_zone(n, 0);
   auto is_free = [&](int v) { return v >= 0 && !s.pinned[v]; };
-  collision::SweptMesh cloth_mesh(Eigen::MatrixXi(s.faces), n);  // refitted every round
+  std::unique_ptr<collision::SweptMesh> own_mesh;
+  if (!cached_mesh) own_mesh = std::make_unique<collision::SweptMesh>(Eigen::MatrixXi(s.faces), n);
+  collision::SweptMesh& cloth_mesh = cached_mesh ? *cached_mesh : *own_mesh;  // refitted every round
+  // Vertices whose trajectory may have changed since the last detection: those the last round's
+  // zone solves moved, and those of the last round's impacts. A pair with none of them has the
+  // trajectories the last detection found free of impacts, so later rounds skip it.
+  std::vector<std::uint8_t> moved(n, 0);
 
   for (int round = 0; round < cp.impact_zone_rounds; ++round) {
-    std::vector<Impact> found = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh);
+    // After the first round only pairs with a vertex the last solve moved can have changed.
+    auto t0 = Clock::now();
+    std::vector<Impact> found = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh,
+                                             round > 0 ? &moved : nullptr);
+    rep.seconds_detection += seconds_since(t0);
     rep.rounds = round + 1;
     if (found.empty()) {
       rep.converged = true;
@@ -157,7 +172,12 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
     }
     rep.converged = false;
     rep.impacts += static_cast<int>(found.size());
-    for (const Impact& im : found) rep.self_impacts += im.self;
+    std::fill(moved.begin(), moved.end(), 0);
+    for (const Impact& im : found) {
+      rep.self_impacts += im.self;
+      for (int v : im.cloth)
+        if (v >= 0) moved[v] = 1;
+    }
     for (Impact& im : found) {
       int first = -1;
       for (int k = 0; k < 4; ++k) {
@@ -190,14 +210,21 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
       const std::vector<int>& verts = problem.vertices();
       Eigen::VectorXd z(3 * verts.size());
       for (std::size_t i = 0; i < verts.size(); ++i) z.segment<3>(3 * i) = s.x.row(verts[i]).transpose();
+      const auto t1 = Clock::now();
       ConstraintReport cr = solve_augmented_lagrangian(problem, z, solver);
+      rep.seconds_solve += seconds_since(t1);
       rep.solver_iterations += cr.inner_iterations;
       rep.worst_violation = std::max(rep.worst_violation, cr.violation);
-      for (std::size_t i = 0; i < verts.size(); ++i) s.x.row(verts[i]) = z.segment<3>(3 * i).transpose();
+      for (std::size_t i = 0; i < verts.size(); ++i) {
+        if (s.x.row(verts[i]) != z.segment<3>(3 * i).transpose()) moved[verts[i]] = 1;
+        s.x.row(verts[i]) = z.segment<3>(3 * i).transpose();
+      }
     }
   }
   if (!rep.converged) {  // the last round's solve may have cleared the trajectories: look again
-    rep.converged = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh).empty();
+    const auto t0 = Clock::now();
+    rep.converged = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh, &moved).empty();
+    rep.seconds_detection += seconds_since(t0);
   }
   // Velocities follow the position changes (METHOD.md §4, step 5).
   for (int v = 0; v < n; ++v)

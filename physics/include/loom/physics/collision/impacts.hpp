@@ -3,6 +3,7 @@
 // pair whose swept boxes overlap, for a step x0 -> x1 given as flat arrays. The impacts are the
 // input of the impact zones (built elsewhere). CGAL-free.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,12 +28,15 @@ struct Impact {
   bool capped = false;     // reported because the CCD box budget ran out
 };
 
-// Impacts within one mesh (adjacent primitives skipped), sorted by (kind, vertices).
+// Impacts within one mesh (adjacent primitives skipped), sorted by (kind, vertices). With
+// `active` (one flag per vertex), only pairs with at least one active vertex are tested: after a
+// response has moved some vertices, the pairs of unmoved vertices have unchanged trajectories.
 std::vector<Impact> self_impacts(SweptMesh& mesh, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1,
-                                 const CcdParams& params = {});
+                                 const CcdParams& params = {}, const std::vector<std::uint8_t>* active = nullptr);
 // Impacts between mesh a (x0 -> x1) and mesh b (y0 -> y1): a's vertices against b's faces, b's
-// vertices against a's faces, a's edges against b's edges.
+// vertices against a's faces, a's edges against b's edges. `active` flags a's vertices as above.
 std::vector<Impact> impacts_between(SweptMesh& a, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, SweptMesh& b,
-                                    const Eigen::MatrixXd& y0, const Eigen::MatrixXd& y1, const CcdParams& params = {});
+                                    const Eigen::MatrixXd& y0, const Eigen::MatrixXd& y1, const CcdParams& params = {},
+                                    const std::vector<std::uint8_t>* active = nullptr);
 
 }  // namespace loom::physics::collision

@@ -61,19 +61,23 @@ struct ImpactZoneReport {
   int unsolvable = 0;         // impacts with no free vertex (e.g. a pin inside an obstacle)
   double worst_violation = 0; // largest constraint violation left by a zone solve (m)
   double max_displacement = 0;  // largest distance a vertex was moved from the prediction (m)
+  double seconds_detection = 0, seconds_solve = 0;  // CCD (broad and narrow phase), zone solves
 };
 
 // All impacts of the step x0 -> x (cloth) and the obstacles' motions, in a fixed order.
-// `cloth_mesh`, when given, is the caller's swept mesh for `faces` (reused across rounds).
+// `cloth_mesh`, when given, is the caller's swept mesh for `faces` (reused across rounds);
+// `active`, when given, restricts the tests to pairs with an active cloth vertex.
 std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& faces,
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
-                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr);
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr,
+                                 const std::vector<std::uint8_t>* active = nullptr);
 
 // Resolves the step's impacts in place: moves state.x (from the integrator's prediction) and
 // adds Δx/dt to state.v for every moved vertex; state.x0 is the start of the step. Pinned
 // vertices never move. Never throws for failure: the report says whether it converged.
+// `cloth_mesh`, when given, is the caller's swept mesh for state.faces (kept across steps).
 ImpactZoneReport resolve_impacts(State& state, const std::vector<ObstacleStep>& obstacles, double dt,
                                  const CollisionParams& collision, const ConstraintSolverParams& solver,
-                                 const collision::CcdParams& ccd);
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr);
 
 }  // namespace loom::physics::response

@@ -175,6 +175,11 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
   const bool pairs_on = !ext.repulsion_pairs.empty() && ext.repulsion_stiffness > 0 && ext.repulsion_thickness > 0;
   if (pairs_on && (opt.terms.repulsion || opt.terms.friction)) {
     const double k = ext.repulsion_stiffness, d = 2.0 * ext.repulsion_thickness;
+    // The contact terms' linearisation point: the inertial predictor x + dt v, or x.
+    const bool predictor = opt.contact_predictor_dt != 0.0;
+    MatX3 predicted;
+    if (predictor) predicted = s.x + opt.contact_predictor_dt * s.v;
+    const MatX3& xc = predictor ? predicted : s.x;
     for (std::size_t j = 0; j < ext.repulsion_pairs.size(); ++j) {
       const response::RepulsionPair& p = ext.repulsion_pairs[j];
       for (int a = 0; a < 4; ++a)
@@ -182,19 +187,19 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
                                                std::to_string(p.cloth[a]) + " of " + std::to_string(n));
       double sep = p.fixed;
       for (int a = 0; a < 4; ++a)
-        if (p.cloth[a] >= 0) sep += p.w[a] * p.n.dot(s.x.row(p.cloth[a]).transpose());
+        if (p.cloth[a] >= 0) sep += p.w[a] * p.n.dot(xc.row(p.cloth[a]).transpose());
       const double viol = std::max(d - sep, 0.0);
       if (viol <= 0.0) continue;
       ++out.active_repulsion_pairs;
       if (opt.terms.repulsion) {
         // METHOD.md §5, penalty k v³/(6d) with Hessian (k v/d)(w ⊗ n)(w ⊗ n)ᵀ
-        const double W = response::repulsion_energy(p, s.x, k, d, &out.force, nullptr);
+        const double W = response::repulsion_energy(p, xc, k, d, &out.force, nullptr);
         if (!std::isfinite(W)) not_finite("repulsion energy of pair " + std::to_string(j));
         out.repulsion_energy += W;
         const double c = k * viol / d;
         const Eigen::Matrix3d N = p.n * p.n.transpose();
         if (matrix) add_pair_blocks(*matrix, p.cloth, p.w, c, N, opt.repulsion_scale);
-        if (want_hv && opt.repulsion_hv_scale != 0.0) {
+        if (want_hv && opt.repulsion_hv_scale != 0.0 && !predictor) {
           // the exact product H v over the cloth participants (not the pattern-treated matrix).
           // The obstacle's part of the separation is already its end-of-step value (`fixed`),
           // so only the cloth's motion is linearised; a common translation of a self pair feels
@@ -206,7 +211,7 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
       }
       if (opt.terms.friction && opt.friction_dt > 0) {
         // METHOD.md §5, implicit Coulomb friction: force -C v, C = c (w ⊗ T)(w ⊗ T)ᵀ
-        const double c = response::friction_coefficient(p, s, k, d, opt.friction_dt, ext.friction_min_slip_speed);
+        const double c = response::friction_coefficient(p, xc, s, k, d, opt.friction_dt, ext.friction_min_slip_speed);
         if (!std::isfinite(c)) not_finite("friction coefficient of pair " + std::to_string(j));
         if (c <= 0) continue;
         const Eigen::Matrix3d T = Eigen::Matrix3d::Identity() - p.n * p.n.transpose();

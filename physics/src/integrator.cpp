@@ -64,6 +64,7 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   opt.repulsion_hv_scale = dt;
   opt.friction_scale = dt;
   opt.friction_dt = dt;
+  opt.contact_predictor_dt = dt;  // contact linearised at x + dt v (assembly.hpp)
   rep.pattern_rebuilt = !matrix_.matches(state);
   AssemblyResult res;
   try {
@@ -121,6 +122,7 @@ StepReport Integrator::step(State& state, const StepInputs& in) {
   for (int i = 0; i < n; ++i)
     if (!dv.segment<3>(3 * i).allFinite())
       throw SolverError(at_step(step) + "the linear solve produced NaN/inf at vertex " + std::to_string(i));
+  iterate_contact(state, in, opt, rhs, fixed, dv, rep);
   rep.seconds_solve = seconds_since(t0);
 
   // ---- update (on a copy: the state stays untouched if anything below fails)
@@ -228,6 +230,21 @@ void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs,
     throw SolverError(what.rfind("step ", 0) == 0 ? what : at_step(in.step_index) + what);
   }
   rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
+}
+
+Eigen::VectorXd Integrator::solve_again(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs) {
+  if (params_.linear_solver == LinearSolver::Cholmod) return cholmod_->solve(rhs);
+  if (params_.linear_solver == LinearSolver::Cholesky) {
+    if (params_.ordering == FillOrdering::NestedDissection) return nd_perm_.transpose() * ldlt_nd_.solve(nd_perm_ * rhs);
+    return ldlt_.solve(rhs);
+  }
+  // CG: a cold start (the previous step's Δv is no guess for a correction), warm start kept
+  Eigen::VectorXd keep = last_dv_, x;
+  last_dv_.resize(0);
+  StepReport scratch;
+  solve_cg(state, in, rhs, x, scratch);
+  last_dv_ = keep;
+  return x;
 }
 
 void Integrator::solve_cg(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,

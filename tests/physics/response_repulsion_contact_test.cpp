@@ -76,7 +76,7 @@ ContactRun settle(double tilt, double mu, int steps) {
     in.forces.gravity = Eigen::Vector3d(0, 0, -9.8);
     const Eigen::MatrixXd x = s.x;
     in.forces.repulsion_pairs =
-        response::cloth_obstacle_pairs(collision::obstacle_proximity(cm, x, om, surface, plane.x, d), plane.x, plane.x, ov, mu);
+        response::cloth_obstacle_pairs(collision::obstacle_proximity(cm, x, om, surface, plane.x, d), plane.x, ov, mu);
     in.forces.repulsion_stiffness = cp.repulsion_stiffness;
     in.forces.repulsion_thickness = cp.repulsion_thickness;
     in.forces.friction_min_slip_speed = cp.friction_min_slip_speed;

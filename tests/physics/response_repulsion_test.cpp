@@ -82,9 +82,9 @@ TEST(Repulsion, FrictionIsCappedToStopTheSlide) {
   p.w = {1, -1, 0, 0};
   p.friction = 0.3;
   const double dt = 0.005;
-  double c = friction_coefficient(p, s, 1e3, 0.01, dt, 1e-6);
+  double c = friction_coefficient(p, s.x, s, 1e3, 0.01, dt, 1e-6);
   EXPECT_GT(c, 0);
   EXPECT_LE(c * dt, s.mass[0] * (1 + 1e-12));  // impulse c v dt <= m v
   p.friction = 0;
-  EXPECT_EQ(friction_coefficient(p, s, 1e3, 0.01, dt, 1e-6), 0.0);
+  EXPECT_EQ(friction_coefficient(p, s.x, s, 1e3, 0.01, dt, 1e-6), 0.0);
 }

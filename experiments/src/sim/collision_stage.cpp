@@ -3,6 +3,7 @@
 #include "loom/core/errors.hpp"
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "loom/physics/collision/bvh.hpp"
 #include "loom/physics/collision/obstacle_proximity.hpp"
@@ -72,7 +73,7 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
     obstacle_surfaces_[k]->update(end);
     const col::ProximityBetween prox =
         col::obstacle_proximity(cm, x, *obstacle_meshes_[k], *obstacle_surfaces_[k], Eigen::MatrixXd(end), distance + displacement);
-    const auto found = physics::response::cloth_obstacle_pairs(prox, start, end, ov, params_.friction_obstacle);
+    const auto found = physics::response::cloth_obstacle_pairs(prox, end, ov, params_.friction_obstacle);
     pairs.insert(pairs.end(), found.begin(), found.end());
     obstacle_pairs += static_cast<int>(found.size());
   }
@@ -119,10 +120,15 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
   extra["impact_max_displacement"] = std::max(extra.value("impact_max_displacement", 0.0), r.max_displacement);
   extra["impact_zone_rounds"] = extra.value("impact_zone_rounds", 0) + r.rounds;
   extra["impact_zone_iterations"] = extra.value("impact_zone_iterations", 0) + r.solver_iterations;
-  if (!r.converged)
-    throw SolverError("step at t = " + std::to_string(t) + " s: impact zones did not converge in " +
-                      std::to_string(r.rounds) + " rounds (" + std::to_string(r.impacts) + " impacts, worst violation " +
-                      std::to_string(r.worst_violation) + " m)");
+  if (!r.converged) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g m", r.worst_violation);
+    throw SolverError("impact zones did not converge in " + std::to_string(r.rounds) + " rounds (" +
+                      std::to_string(r.impacts) + " impacts; worst violation " + buf +
+                      (r.worst_vertex >= 0 ? " at vertex " + std::to_string(r.worst_vertex) : std::string()) +
+                      (r.impact_vertex >= 0 ? "; still colliding at vertex " + std::to_string(r.impact_vertex) : std::string()) +
+                      "; collision.impact_zone_rounds)");
+  }
 }
 
 int CollisionStage::count_penetrations(Simulation& sim, double t) {

@@ -37,7 +37,8 @@ core::json FrameTelemetry::to_json() const {
   j["steps"] = steps;
   j["solver_iterations"] = {{"linear", linear_iterations},
                             {"strain_limit_outer", constraint_outer_iterations},
-                            {"strain_limit_inner", constraint_inner_iterations}};
+                            {"strain_limit_inner", constraint_inner_iterations},
+                            {"contact", contact_iterations}};
   j["min_stretch"] = min_stretch;
   j["max_stretch"] = max_stretch;
   j["max_stretch_p99"] = max_stretch_p99;
@@ -200,6 +201,7 @@ void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, dou
       tel.linear_iterations += r.linear_iterations;
       tel.constraint_outer_iterations += r.strain_limits.outer_iterations;
       tel.constraint_inner_iterations += r.strain_limits.inner_iterations;
+      tel.contact_iterations += r.contact_iterations;
     }
   } catch (const SolverError&) {
     for (int c = 0; c < num_cloths(); ++c) cloths_[c].state = saved[c];  // the last good state
@@ -252,6 +254,7 @@ FrameTelemetry Simulation::advance_frame() {
   snap.linear_iterations = tel.linear_iterations;
   snap.constraint_outer_iterations = tel.constraint_outer_iterations;
   snap.constraint_inner_iterations = tel.constraint_inner_iterations;
+  snap.contact_iterations = tel.contact_iterations;
   snap.dt_halvings = tel.dt_halvings;
   snap.phases.clear();
   for (int k = 0; k < kNumPhases; ++k) snap.phases.emplace_back(kPhases[k], phase[k]);

@@ -76,15 +76,14 @@ ProximityBetween obstacle_proximity(SweptMesh& cloth, const Eigen::MatrixXd& x, 
     const int a = cf(f, 0), b = cf(f, 1), d = cf(f, 2);
     ProximityPair p = vertex_face_proximity(at(ox, q), at(x, a), at(x, b), at(x, d));
     if (!p.interior || p.distance >= reach) continue;
+    // Along the obstacle's outward vertex normal, not the cloth face's: a cloth face tilted
+    // against the obstacle surface (a wrinkle in contact) would otherwise push along its own
+    // normal, and that penalty's stiffness, far above the cloth's inertia in the implicit solve,
+    // would resist the cloth sliding over the obstacle. Σ w x = obstacle vertex - cloth point, so
+    // n = -(outward normal) makes the separation positive outside.
     const Vector3d& outside = surface.vertex_normal(q);
-    Vector3d n = (at(x, b) - at(x, a)).cross(at(x, d) - at(x, a));
-    if (n.squaredNorm() == 0 || outside.squaredNorm() == 0) continue;
-    n.normalize();
-    // Σ w x = x_q - (cloth point): positive along n when the cloth lies on the obstacle's outside
-    const Vector3d separation = at(ox, q) + p.weights[1] * at(x, a) + p.weights[2] * at(x, b) + p.weights[3] * at(x, d);
-    const double facing = n.dot(outside);  // edge-on (0): keep the side the cloth is on now
-    if (facing > 0 || (facing == 0 && n.dot(separation) < 0)) n = -n;
-    p.normal = n;
+    if (outside.squaredNorm() == 0) continue;
+    p.normal = -outside;
     p.first = q, p.second = f, p.vertices = {q, a, b, d};
     by_face.offer(f, p);
   }

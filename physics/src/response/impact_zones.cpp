@@ -55,10 +55,9 @@ Impact make_impact(const collision::Impact& c, const std::array<int, 4>& cloth, 
 }
 
 // The outward normal of the obstacle feature a cloth-obstacle impact hit, at the end of the step
-// (where its constraint holds): an obstacle face's normal; an obstacle edge's normal; for an
-// obstacle vertex against a cloth face, the cloth face's plane normal turned to point from the
-// cloth towards the obstacle (Σ w x = obstacle vertex - cloth point is then positive outside).
-// Zero when the feature is degenerate.
+// (where its constraint holds): an obstacle face's normal; an obstacle edge's normal; an
+// obstacle vertex's normal, negated (Σ w x = obstacle vertex - cloth point is then positive
+// outside). Always the obstacle's, as in collision::obstacle_proximity. Zero when degenerate.
 template <class Pos>
 Vec3 obstacle_normal(const collision::Impact& c, const collision::ObstacleSurface& surface, const Pos& pos) {
   const bool vertex_is_obstacle = c.second_mesh[0];
@@ -66,13 +65,7 @@ Vec3 obstacle_normal(const collision::Impact& c, const collision::ObstacleSurfac
     const Vec3 n = (pos(2, 1.0) - pos(1, 1.0)).cross(pos(3, 1.0) - pos(1, 1.0));
     return n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   }
-  if (c.kind == collision::Impact::Kind::VertexFace) {
-    Vec3 n = (pos(2, 1.0) - pos(1, 1.0)).cross(pos(3, 1.0) - pos(1, 1.0));
-    const Vec3& outside = surface.vertex_normal(c.vertices[0]);
-    if (!(n.norm() > 0) || outside.squaredNorm() == 0) return Vec3::Zero();
-    n.normalize();
-    return n.dot(outside) > 0 ? Vec3(-n) : n;
-  }
+  if (c.kind == collision::Impact::Kind::VertexFace) return -surface.vertex_normal(c.vertices[0]);
   return surface.edge_normal(c.vertices[2], c.vertices[3]);
 }
 
@@ -214,7 +207,14 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
       ConstraintReport cr = solve_augmented_lagrangian(problem, z, solver);
       rep.seconds_solve += seconds_since(t1);
       rep.solver_iterations += cr.inner_iterations;
-      rep.worst_violation = std::max(rep.worst_violation, cr.violation);
+      if (cr.violation > rep.worst_violation && cr.worst_constraint >= 0) {
+        rep.worst_violation = cr.violation;
+        for (int v : cons[cr.worst_constraint].cloth)
+          if (v >= 0) {
+            rep.worst_vertex = v;
+            break;
+          }
+      }
       for (std::size_t i = 0; i < verts.size(); ++i) {
         if (s.x.row(verts[i]) != z.segment<3>(3 * i).transpose()) moved[verts[i]] = 1;
         s.x.row(verts[i]) = z.segment<3>(3 * i).transpose();
@@ -223,7 +223,14 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
   }
   if (!rep.converged) {  // the last round's solve may have cleared the trajectories: look again
     const auto t0 = Clock::now();
-    rep.converged = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh, &moved).empty();
+    const std::vector<Impact> left = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh, &moved);
+    rep.converged = left.empty();
+    if (!rep.converged)  // name where it still collides
+      for (int v : left.front().cloth)
+        if (v >= 0) {
+          rep.impact_vertex = v;
+          break;
+        }
     rep.seconds_detection += seconds_since(t0);
   }
   // Velocities follow the position changes (METHOD.md §4, step 5).

@@ -44,10 +44,10 @@ double repulsion_energy(const RepulsionPair& p, const MatX3& x, double k, double
   return k * v * v * v / (6 * d);
 }
 
-double friction_coefficient(const RepulsionPair& p, const State& s, double k, double d, double dt,
+double friction_coefficient(const RepulsionPair& p, const MatX3& x, const State& s, double k, double d, double dt,
                             double min_slip_speed) {
   if (p.friction <= 0) return 0.0;
-  const double fn = penalty_force(separation(p, s.x, p.fixed_start), k, d);  // lagged normal force
+  const double fn = penalty_force(separation(p, x, p.fixed), k, d);
   if (fn <= 0) return 0.0;
   Eigen::Vector3d vrel = p.fixed_velocity;  // obstacle participants enter with their weights
   double inv_meff = 0;
@@ -77,8 +77,8 @@ std::vector<RepulsionPair> self_pairs(const std::vector<collision::ProximityPair
   return out;
 }
 
-std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& ox_start,
-                                                const MatX3& ox_end, const MatX3& ov, double friction) {
+std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& ox_end,
+                                                const MatX3& ov, double friction) {
   std::vector<RepulsionPair> out;
   // Participants: which of the four vertices are cloth (true) in each list's convention.
   auto add = [&](const std::vector<collision::ProximityPair>& list, std::array<bool, 4> is_cloth) {
@@ -92,7 +92,6 @@ std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetwee
           p.cloth[k] = q.vertices[k];
         } else {
           p.fixed += q.weights[k] * q.normal.dot(ox_end.row(q.vertices[k]).transpose());
-          p.fixed_start += q.weights[k] * q.normal.dot(ox_start.row(q.vertices[k]).transpose());
           p.fixed_velocity += q.weights[k] * ov.row(q.vertices[k]).transpose();
         }
       }

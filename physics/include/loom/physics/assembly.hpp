@@ -53,6 +53,13 @@ struct AssemblyOptions {
   double friction_scale = 0.0;
   double repulsion_hv_scale = 0.0;
   double friction_dt = 0.0;  // s
+  // The contact terms (repulsion and friction's normal force) are evaluated at the cloth
+  // positions x + contact_predictor_dt v (the inertial predictor of the step; 0: at x) with the
+  // obstacles at the end of the step, and linearised there: their Hessian-velocity products are
+  // then not added (the predictor already carries the motion v dt). A penalty linearised at the
+  // start of the step, where the cloth has not yet moved with the obstacle pushing it, sees a
+  // deep violation: a tangent far too stiff, a force far too large for friction.
+  double contact_predictor_dt = 0.0;  // s
 };
 
 struct AssemblyResult {

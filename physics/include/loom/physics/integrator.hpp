@@ -6,12 +6,15 @@
 // is fixed so that they land on their targets, and their rows/columns are eliminated.
 // Proximity repulsion (StepInputs::forces.repulsion_pairs) enters like the handle springs
 // (scale dt², γ = 0) and friction as implicit damping (+ dt C in the matrix, METHOD.md §5).
-// Then strain limiting (METHOD.md §4 step 4) when the material has limits.
+// The contact terms are then iterated to their nonlinear solution (contact_iterations). Then
+// strain limiting (METHOD.md §4 step 4) when the material has limits.
 // The sparsity pattern and the symbolic factorisation are kept across steps and rebuilt only
 // when the state's topology_version changes.
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "loom/physics/assembly.hpp"
 #include "loom/physics/constraint_solver.hpp"
@@ -41,6 +44,8 @@ struct StepReport {
   ConstraintReport strain_limits;
   double elastic_energy = 0;   // at the start of the step (J)
   int active_repulsion_pairs = 0;  // proximity pairs with a positive penalty at the step start
+  int contact_iterations = 0;      // chord iterations on the contact terms (IntegratorParams)
+  double contact_correction = 0;   // the last iteration's largest velocity correction (m/s)
   // wall-clock seconds per phase
   double seconds_assembly = 0, seconds_solve = 0, seconds_strain_limits = 0;
 };
@@ -58,12 +63,19 @@ class Integrator {
   void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
                     Eigen::VectorXd& dv, StepReport& rep);
   void solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
+  // Solves the step's system again for another right-hand side, reusing its factorisation.
+  Eigen::VectorXd solve_again(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs);
+  // The contact iterations (IntegratorParams::contact_iterations) on dv; `opt` are the step's
+  // assembly options, `rhs` its right-hand side, `fixed` its prescribed vertices.
+  void iterate_contact(const State& state, const StepInputs& in, const AssemblyOptions& opt, const Eigen::VectorXd& rhs,
+                       const std::vector<std::uint8_t>& fixed, Eigen::VectorXd& dv, StepReport& rep);
   void solve_cg(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv,
                 StepReport& rep);
 
   IntegratorParams params_;
   ConstraintSolverParams solver_;
   SystemMatrix matrix_;
+  SystemMatrix contact_matrix_;  // the contact terms alone (contact iterations)
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;  // AMD ordering
   // nested dissection: the permuted matrix P A Pᵀ, factored in natural order
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt_nd_;

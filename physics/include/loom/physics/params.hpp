@@ -51,6 +51,14 @@ struct IntegratorParams {
   bool cg_warm_start = true;       // start CG from the previous step's Δv
   MultigridParams multigrid;       // used when cg_preconditioner is Multigrid
   double handle_stiffness = 1e4;   // N/m, springs to scripted targets
+  // Contact iterations: after the linearised step, chord (simplified Newton) iterations that
+  // evaluate the repulsion penalties and friction exactly at the iterate and correct Δv with the
+  // step's factorisation, until the correction is below contact_tolerance (m/s). The penalty
+  // is cubic, so its tangent at the start of the step under-predicts the push needed against an
+  // obstacle moving about the repulsion distance per step: without them the cloth falls behind
+  // into the obstacle and is caught by impact zones step after step. 0: one linearised step.
+  int contact_iterations = 4;
+  double contact_tolerance = 1e-3;
   // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
   double singular_pivot_ratio = 1e-14;
 };
@@ -137,6 +145,10 @@ void visit(V& v, IntegratorParams& p) {
   v.field("cg_warm_start", p.cg_warm_start, "start CG from the previous step's velocity change");
   v.object("multigrid", p.multigrid, "smoothed-aggregation multigrid preconditioner (cg_preconditioner multigrid)");
   v.field("handle_stiffness", p.handle_stiffness, core::Range::positive(), "N/m", "soft handle springs");
+  v.field("contact_iterations", p.contact_iterations, core::Range::closed(0, 100), "",
+          "chord iterations on the repulsion and friction terms after the linearised step (0: none)");
+  v.field("contact_tolerance", p.contact_tolerance, core::Range::positive(), "m/s",
+          "largest velocity correction at which the contact iterations stop");
   v.field("singular_pivot_ratio", p.singular_pivot_ratio, core::Range::positive(), "",
           "smallest/largest LDLT pivot below which the system is singular");
 }

@@ -30,6 +30,7 @@ struct FrameTelemetry {
   long steps = 0;              // time steps taken so far
   int linear_iterations = 0;   // CG iterations this frame (0 with the direct solver)
   int constraint_outer_iterations = 0, constraint_inner_iterations = 0;  // strain limiting
+  int contact_iterations = 0;  // chord iterations on the contact terms, summed over the frame's steps
   double min_stretch = 1, max_stretch = 1;  // principal stretches over all faces
   double max_stretch_p99 = 1;  // 99th percentile over faces of each face's largest principal stretch
   int dt_halvings = 0;                      // steps retried with a smaller time step

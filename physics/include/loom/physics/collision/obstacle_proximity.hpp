@@ -17,11 +17,13 @@
 //    pair within reach instead (tens per cloth vertex on a finely tessellated obstacle) multiplies
 //    the contact stiffness and its friction by that count and spreads their normals, which stiffens
 //    the contact tangentially and holds the cloth on the obstacle.
-// The normals: for a cloth vertex, the outward normal of the nearest obstacle feature (face,
-// edge or vertex normal), or, when the vertex lies outside that feature and off its face, the
-// direction from the obstacle point to the vertex; for a cloth edge, the obstacle edge's normal;
-// for an obstacle vertex, the cloth face's normal turned to point from the cloth towards the
-// obstacle vertex's outside. The
+// The normals are the obstacle's, never the cloth's: for a cloth vertex, the outward normal of
+// the nearest obstacle feature (face, edge or vertex normal), or, when the vertex lies outside
+// that feature and off its face, the direction from the obstacle point to the vertex; for a
+// cloth edge, the obstacle edge's normal; for a cloth face, the obstacle vertex's normal
+// (negated, as the pair's separation runs from the cloth to the obstacle). A penalty acts in the
+// implicit solve with a stiffness far above the cloth's inertia, so a normal tilted against the
+// obstacle surface (a cloth face's, in a wrinkle) would resist sliding over it like friction. The
 // pair's `weights` and `vertices` follow ProximityBetween's conventions (a: the cloth, b: the
 // obstacle), and n · Σ w x is the signed separation (negative behind the obstacle surface).
 // CGAL-free.

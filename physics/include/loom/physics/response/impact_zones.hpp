@@ -8,8 +8,8 @@
 // solves repeat until no new impact is found or impact_zone_rounds is spent; zones and their
 // impacts accumulate across rounds. The normal of a cloth-cloth impact is the CCD's plane normal,
 // oriented by the side the primitives were on at the start of the step; that of a
-// cloth-obstacle impact is the obstacle's outward normal at the feature hit (face, edge, or for
-// an obstacle vertex the cloth face turned away from the obstacle; collision::ObstacleSurface),
+// cloth-obstacle impact is the obstacle's outward normal at the feature hit (face, edge or
+// vertex normal; collision::ObstacleSurface),
 // because the side of an obstacle is known, while the plane of two nearly parallel edges (a cloth
 // edge sliding over a finely tessellated obstacle) can point anywhere, even inward, and then
 // holds the cloth inside or drags it sideways. CGAL-free.
@@ -60,6 +60,8 @@ struct ImpactZoneReport {
   bool converged = true;      // the last detection found no impact
   int unsolvable = 0;         // impacts with no free vertex (e.g. a pin inside an obstacle)
   double worst_violation = 0; // largest constraint violation left by a zone solve (m)
+  int worst_vertex = -1;      // a cloth vertex of that constraint
+  int impact_vertex = -1;     // when not converged: a cloth vertex of an impact still found
   double max_displacement = 0;  // largest distance a vertex was moved from the prediction (m)
   double seconds_detection = 0, seconds_solve = 0;  // CCD (broad and narrow phase), zone solves
 };

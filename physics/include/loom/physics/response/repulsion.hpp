@@ -23,11 +23,6 @@ struct RepulsionPair {
   std::array<double, 4> w{};
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // unit, from the second primitive to the first
   double fixed = 0.0;      // n · Σ (obstacle w_k x_k) at the end of the step (m)
-  // n · Σ (obstacle w_k x_k) at the start of the step (m): the contact as it stands before the
-  // step, whose penalty force is the (lagged) normal force of friction. The end-of-step `fixed`
-  // would count the obstacle's approach during the step as pressure, so a fast obstacle would
-  // grip the cloth it is about to push. Equal to `fixed` for self pairs and static obstacles.
-  double fixed_start = 0.0;
   Eigen::Vector3d fixed_velocity = Eigen::Vector3d::Zero();  // Σ (obstacle w_k v_k) (m/s)
   double friction = 0.0;   // μ
   bool self = false;
@@ -42,19 +37,19 @@ double repulsion_energy(const RepulsionPair& p, const MatX3& x, double stiffness
 // Normal force magnitude k v²/(2d) of a pair at positions x (N), with the obstacle part `fixed`.
 double repulsion_normal_force(const RepulsionPair& p, const MatX3& x, double stiffness, double d);
 
-// The friction damping coefficient c of a pair (kg/s) at state positions and velocities, and the
-// local 12 x 12 damping matrix c (w ⊗ T)(w ⊗ T)ᵀ with T = I - n nᵀ. The normal force is the
-// pair's lagged one (its penalty with the obstacle part `fixed_start`).
-double friction_coefficient(const RepulsionPair& p, const State& s, double stiffness, double d, double dt,
-                            double min_slip_speed);
+// The friction damping coefficient c of a pair (kg/s): c = min(μ f_n / |v_t|, m_eff / dt), with
+// f_n the pair's penalty force at cloth positions `x` (its `fixed` obstacle part) and v_t the
+// relative tangential velocity at the state's velocities; the local 12 x 12 damping matrix is
+// c (w ⊗ T)(w ⊗ T)ᵀ with T = I - n nᵀ.
+double friction_coefficient(const RepulsionPair& p, const MatX3& x, const State& s, double stiffness, double d,
+                            double dt, double min_slip_speed);
 
 // Pairs from the proximity queries: cloth self pairs (indices into the cloth) and cloth-obstacle
 // pairs, in a fixed order, with their normals. For obstacles `obstacle_x_end` (m x 3) gives the
-// fixed part (collision::obstacle_proximity pairs the cloth with the obstacle there),
-// `obstacle_x_start` the lagged contact of friction and `obstacle_v` the obstacle's velocity
-// over the step (the relative velocity of friction).
-std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& obstacle_x_start,
-                                                const MatX3& obstacle_x_end, const MatX3& obstacle_v, double friction);
+// fixed part (collision::obstacle_proximity pairs the cloth with the obstacle there) and
+// `obstacle_v` the obstacle's velocity over the step (the relative velocity of friction).
+std::vector<RepulsionPair> cloth_obstacle_pairs(const collision::ProximityBetween& prox, const MatX3& obstacle_x_end,
+                                                const MatX3& obstacle_v, double friction);
 std::vector<RepulsionPair> self_pairs(const std::vector<collision::ProximityPair>& prox, double friction);
 
 }  // namespace loom::physics::response

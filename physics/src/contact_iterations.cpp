@@ -40,28 +40,48 @@ void Integrator::iterate_contact(const State& state, const StepInputs& in, const
   AssemblyOptions exact;  // at the iterate's own positions (no predictor)
   exact.terms = oc.terms;
   exact.friction_dt = dt;
+  // R(Δv) with pinned rows zeroed, and its size ||M⁻¹ R||∞ (m/s).
   State trial = state;
-  for (int it = 0; it < params_.contact_iterations; ++it) {
+  auto residual = [&](const Eigen::VectorXd& u, int it, Eigen::VectorXd& r) {
     for (int i = 0; i < n; ++i) {
-      trial.v.row(i) = state.v.row(i) + dv.segment<3>(3 * i).transpose();
+      trial.v.row(i) = state.v.row(i) + u.segment<3>(3 * i).transpose();
       trial.x.row(i) = state.x.row(i) + dt * trial.v.row(i);
     }
     AssemblyResult f;
     try {
       assemble(trial, in.forces, exact, nullptr, f);
     } catch (const SolverError& e) {
-      throw SolverError("step " + std::to_string(in.step_index) + ": contact iteration " + std::to_string(it + 1) + ": " +
+      throw SolverError("step " + std::to_string(in.step_index) + ": contact iteration " + std::to_string(it) + ": " +
                         e.what());
     }
-    Eigen::VectorXd r = A * dv - rhs + (b_c - A_c * dv) - dt * f.force;
-    for (int i = 0; i < n; ++i)
-      if (fixed[i]) r.segment<3>(3 * i).setZero();  // prescribed: their rows are the identity
+    r = A * u - rhs + (b_c - A_c * u) - dt * f.force;
+    double size = 0;
+    for (int i = 0; i < n; ++i) {
+      if (fixed[i] || !(state.mass[i] > 0)) {
+        r.segment<3>(3 * i).setZero();  // prescribed: their rows are the identity
+        continue;
+      }
+      size = std::max(size, r.segment<3>(3 * i).lpNorm<Eigen::Infinity>() / state.mass[i]);
+    }
+    return size;
+  };
+  // Chord steps are accepted while they shrink the residual: the chord matrix is the step's,
+  // and a pair that is inactive at the predictor but active at an iterate has no stiffness in
+  // it, so a step can overshoot; a rejected step ends the iterations with the best iterate, so
+  // they never do worse than the linearised step.
+  Eigen::VectorXd r;
+  double size = residual(dv, 0, r);
+  for (int it = 1; it <= params_.contact_iterations; ++it) {
     const Eigen::VectorXd delta = solve_again(state, in, r);
-    if (!delta.allFinite())
-      throw SolverError("step " + std::to_string(in.step_index) + ": contact iteration " + std::to_string(it + 1) +
-                        " produced NaN/inf");
-    dv -= delta;
-    rep.contact_iterations = it + 1;
+    if (!delta.allFinite()) break;
+    const Eigen::VectorXd candidate = dv - delta;
+    Eigen::VectorXd r_next;
+    const double size_next = residual(candidate, it, r_next);
+    if (!(size_next < size)) break;
+    dv = candidate;
+    r.swap(r_next);
+    size = size_next;
+    rep.contact_iterations = it;
     rep.contact_correction = delta.lpNorm<Eigen::Infinity>();
     if (rep.contact_correction <= params_.contact_tolerance) break;
   }

@@ -2,8 +2,6 @@
 #include "loom/physics/collision/ccd.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <queue>
 #include <string>
 #include <vector>
@@ -417,11 +415,6 @@ CcdResult solve(const Pair& q, const CcdParams& params) {
   while (!stack.empty() && !found) {
     const Box b = stack.back();
     stack.pop_back();
-    if (getenv("CCD_DEBUG") && result.boxes == 100000) {
-      std::fprintf(stderr, "CCD slow pair kind %d:", (int)q.kind);
-      for (int k = 0; k < 4; ++k) for (int s2 = 0; s2 < 2; ++s2) for (int c = 0; c < 3; ++c) std::fprintf(stderr, " %a", q.x[k][s2][c]);
-      std::fprintf(stderr, "\n");
-    }
     if (++result.boxes > params.max_boxes) {
       // Give up conservatively: every root left has t >= the smallest t of the boxes left.
       result.hit = result.capped = true;

@@ -213,6 +213,15 @@ TEST(Collapse, RefusalsLeaveTheMeshUnchanged) {
   EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(p, q)), OpStatus::Pinned);
   EXPECT_EQ(ops.collapse(m.mesh().halfedge(p, q)).status, OpStatus::Pinned);
   EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(q, p)), OpStatus::Done);
+  // A preserved vertex (a soft handle's) is kept the same way, and the collapse into it keeps
+  // the flag on the survivor.
+  m.set_pinned(p, false);
+  m.set_preserved(p, true);
+  EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(p, q)), OpStatus::Pinned);
+  EXPECT_EQ(ops.collapse(m.mesh().halfedge(p, q)).status, OpStatus::Pinned);
+  EXPECT_TRUE(m.kept(p));
+  m.set_preserved(p, false);
+  m.set_pinned(p, true);
   // Boundary vertex along an interior edge.
   VertexId b = vertex_at(m, 0.5, 0.0), i = vertex_at(m, 0.5, 0.25);
   EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(b, i)), OpStatus::BoundaryVertex);
@@ -359,6 +368,9 @@ TEST(Relocate, MovesAnInteriorVertexAndInterpolates) {
   m.set_pinned(c, true);
   EXPECT_EQ(ops.relocate(c, {0.51, 0.5}), OpStatus::Pinned);
   m.set_pinned(c, false);
+  m.set_preserved(c, true);
+  EXPECT_EQ(ops.relocate(c, {0.51, 0.5}), OpStatus::Pinned) << "preserved vertices are never moved";
+  m.set_preserved(c, false);
   for (auto v : m.mesh().vertices()) m.sizing(v) = core::SizingTensor::Identity() * 4.5;  // h ≈ 0.47
   EXPECT_EQ(ops.relocate(c, {0.45, 0.5}), OpStatus::EdgeTooLong);
   EXPECT_TRUE(core::check_invariants(m).ok());

@@ -126,6 +126,9 @@ const std::vector<Column>& columns() {
       {"world_min_angle_p5", "world_min_angle_p5_median"},
       {"edge_share_le_1", "edge_share_le_1_median"},
       {"penetrations", "penetrations_total"},
+      {"max_stretch", "max_stretch_max"},
+      {"max_stretch_p99", "max_stretch_p99_max"},
+      {"impacts", "impacts_total"},
       {"invariants_ok", "invariants_ok"},
   };
   return c;

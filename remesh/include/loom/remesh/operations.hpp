@@ -18,7 +18,7 @@ enum class OpStatus {
   BoundaryEdge,        // flip: boundary edges are never flipped
   DuplicateEdge,       // flip: the new diagonal already exists
   Inverted,            // a new or changed material triangle would not be positively oriented
-  Pinned,              // collapse: the removed vertex is pinned
+  Pinned,              // collapse or relocation: the vertex is pinned or preserved (a handle's)
   BoundaryVertex,      // collapse: a boundary vertex may only move along a boundary edge
   BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
   LinkCondition,       // collapse: the result would not be a 2-manifold

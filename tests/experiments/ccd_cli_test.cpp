@@ -27,11 +27,10 @@ std::string vertex_face_query(int truth) {
 
 }  // namespace
 
-TEST(CcdCli, SharedQueriesHaveNoFalseNegatives) {
-  const std::string shared = loom::test::shared_dir();
-  if (shared.empty() || !fs::exists(shared + "/data/ccd-queries"))
-    GTEST_SKIP() << "../shared/data/ccd-queries not present: skipping";
-  const auto r = loom::test::run_loom("ccd " + shared + "/data/ccd-queries");
+TEST(CcdCli, BenchmarkQueriesHaveNoFalseNegatives) {
+  const std::string root = loom::test::source_dir() + "/tests/data/ccd-queries";
+  ASSERT_TRUE(fs::exists(root)) << root;
+  const auto r = loom::test::run_loom("ccd " + root);
   EXPECT_EQ(r.exit_code, 0) << r.out;
   std::smatch m;
   const std::string line = last_line(r.out);

@@ -1,4 +1,4 @@
-// Slow CCD checks: on every shared benchmark query the filtered run takes exactly the decisions
+// Slow CCD checks: on every benchmark query (tests/data/ccd-queries) the filtered run takes exactly the decisions
 // of the exact-only run (same hit, time of impact and number of boxes), and many more random
 // planted contacts are all found.
 #include <gtest/gtest.h>
@@ -13,14 +13,13 @@
 namespace col = loom::physics::collision;
 using Eigen::Vector3d;
 
-TEST(CollisionCcdSlow, FilterMatchesExactOnAllSharedQueries) {
-  const std::string shared = loom::test::shared_dir();
-  if (shared.empty() || !std::filesystem::exists(shared + "/data/ccd-queries"))
-    GTEST_SKIP() << "../shared/data/ccd-queries not present: skipping";
+TEST(CollisionCcdSlow, FilterMatchesExactOnAllBenchmarkQueries) {
+  const std::string root = loom::test::source_dir() + "/tests/data/ccd-queries";
+  ASSERT_TRUE(std::filesystem::exists(root)) << root;
   col::CcdParams exact;
   exact.exact_only = true;
   long queries = 0, exact_signs = 0;
-  for (const auto& f : col::find_query_files({shared + "/data/ccd-queries"}))
+  for (const auto& f : col::find_query_files({root}))
     for (const auto& q : col::read_ccd_queries(f, col::query_kind_from_path(f))) {
       const auto a = col::run_query(q), b = col::run_query(q, exact);
       ASSERT_EQ(a.hit, b.hit) << f << ":" << q.line;

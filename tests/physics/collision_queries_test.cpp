@@ -87,11 +87,9 @@ TEST(CollisionQueries, MalformedFilesGiveFileAndLine) {
   EXPECT_THROW(col::read_ccd_queries("/nonexistent/q.csv", col::QueryKind::EdgeEdge), loom::ParseError);
 }
 
-TEST(CollisionQueries, SharedBenchmarkHasNoFalseNegatives) {
-  const std::string shared = loom::test::shared_dir();
-  if (shared.empty()) GTEST_SKIP() << "../shared not present: skipping the CCD benchmark queries";
-  const std::string root = shared + "/data/ccd-queries";
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " not present";
+TEST(CollisionQueries, BenchmarkQueriesHaveNoFalseNegatives) {
+  const std::string root = loom::test::source_dir() + "/tests/data/ccd-queries";  // MIT, see its LICENSE
+  ASSERT_TRUE(std::filesystem::exists(root)) << root;
   const auto files = col::find_query_files({root});
   ASSERT_FALSE(files.empty());
   long queries = 0, positives = 0, false_negatives = 0, false_positives = 0;

@@ -46,12 +46,6 @@ std::string write_text(const std::string& dir, const std::string& name, const st
 
 std::string source_dir() { return LOOM_SOURCE_DIR; }
 
-std::string shared_dir() {
-  if (const char* env = std::getenv("LOOM_SHARED_DIR")) return fs::exists(env) ? env : "";
-  fs::path p = fs::path(LOOM_SOURCE_DIR).parent_path() / "shared";
-  return fs::exists(p) ? p.string() : "";
-}
-
 std::uint64_t test_seed(std::uint64_t fallback) {
   if (const char* env = std::getenv("LOOM_SEED")) return std::strtoull(env, nullptr, 10);
   return fallback;

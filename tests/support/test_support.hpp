@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers for Loom's tests: the loom program, temporary folders, shared data, seeds.
+// Helpers for Loom's tests: the loom program, temporary folders, the source tree, seeds.
 #include <cstdint>
 #include <string>
 
@@ -19,8 +19,6 @@ std::string temp_dir();
 // Writes text to a file inside `dir`; returns its path.
 std::string write_text(const std::string& dir, const std::string& name, const std::string& text);
 std::string source_dir();
-// ../shared beside the checkout, or "" when absent (tests that need it GTEST_SKIP()).
-std::string shared_dir();
 // Seed for randomized tests: LOOM_SEED from the environment, else `fallback`. Tests print it.
 std::uint64_t test_seed(std::uint64_t fallback);
 

@@ -14,6 +14,18 @@
 
 namespace loom::core {
 
+double detail::parse_obj_number(const std::string& tok, const std::string& file, int line) {
+  const char* b = tok.c_str();
+  char* end = nullptr;
+  errno = 0;
+  double d = std::strtod(b, &end);
+  if (end == b || *end != '\0')
+    throw ParseError(file, line, "malformed number '" + tok + "'");
+  if (!std::isfinite(d))
+    throw ParseError(file, line, "non-finite coordinate '" + tok + "' (NaN or infinity)");
+  return d;
+}
+
 namespace {
 
 std::vector<std::string> split_ws(const std::string& s) {
@@ -25,15 +37,7 @@ std::vector<std::string> split_ws(const std::string& s) {
 }
 
 double parse_number(const std::string& tok, const std::string& file, int line) {
-  const char* b = tok.c_str();
-  char* end = nullptr;
-  errno = 0;
-  double d = std::strtod(b, &end);
-  if (end == b || *end != '\0')
-    throw ParseError(file, line, "malformed number '" + tok + "'");
-  if (!std::isfinite(d))
-    throw ParseError(file, line, "non-finite coordinate '" + tok + "' (NaN or infinity)");
-  return d;
+  return detail::parse_obj_number(tok, file, line);
 }
 
 int parse_index(const std::string& tok, int count, const char* what, const std::string& file,
@@ -89,9 +93,20 @@ void material_from_plane(TriangleSoup& s, double flat_tolerance) {
   for (int i = 0; i < n; ++i) s.u[i] = Eigen::Vector2d(s.x[i].dot(e1), s.x[i].dot(e2));
 }
 
-}  // namespace
+// The Loom dialect has no ARCSim lines: every extra holds its default.
+void default_extras(const TriangleSoup& s, ObjExtras& e) {
+  e = ObjExtras{};
+  const std::size_t n = s.x.size(), m = s.tris.size();
+  e.node_label.assign(n, 0);
+  e.node_velocity.assign(n, Eigen::Vector3d::Zero());
+  e.node_plastic = s.x;
+  e.vert_label.assign(n, 0);
+  e.face_label.assign(m, 0);
+  e.face_plastic_curvature.assign(m, Eigen::Matrix2d::Zero());
+  e.face_damage.assign(m, 0.0);
+}
 
-TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadOptions& opt) {
+TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjReadOptions& opt) {
   TriangleSoup s;
   s.source = file;
   std::vector<Eigen::Vector2d> vt;
@@ -177,10 +192,20 @@ TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadO
   return s;
 }
 
-TriangleSoup read_obj_soup(const std::string& path, const ObjReadOptions& opt) {
+}  // namespace
+
+TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadOptions& opt,
+                       ObjExtras* extras) {
+  if (opt.dialect == ObjDialect::Arcsim) return detail::parse_obj_arcsim(in, file, opt, extras);
+  TriangleSoup s = parse_loom(in, file, opt);
+  if (extras) default_extras(s, *extras);
+  return s;
+}
+
+TriangleSoup read_obj_soup(const std::string& path, const ObjReadOptions& opt, ObjExtras* extras) {
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, "cannot open file");
-  return parse_obj(in, path, opt);
+  return parse_obj(in, path, opt, extras);
 }
 
 ClothMesh read_obj(const std::string& path, const ObjReadOptions& opt) {

@@ -61,9 +61,9 @@ std::string child_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-json parse_json_text(const std::string& text, const std::string& file) {
+json parse_json_text(const std::string& text, const std::string& file, bool allow_comments) {
   try {
-    return json::parse(text);
+    return json::parse(text, nullptr, true, allow_comments);
   } catch (const json::parse_error& e) {
     std::size_t byte = std::min<std::size_t>(e.byte, text.size());
     int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(byte > 0 ? byte - 1 : 0), '\n'));
@@ -73,12 +73,12 @@ json parse_json_text(const std::string& text, const std::string& file) {
   }
 }
 
-json read_json_file(const std::string& path) {
+json read_json_file(const std::string& path, bool allow_comments) {
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, "cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_json_text(ss.str(), path);
+  return parse_json_text(ss.str(), path, allow_comments);
 }
 
 }  // namespace loom::core

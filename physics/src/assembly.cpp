@@ -8,7 +8,9 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/energies/bending.hpp"
+#include "loom/physics/energies/data_stretching.hpp"
 #include "loom/physics/energies/stretching.hpp"
+#include "loom/physics/materials/data_material.hpp"
 
 namespace loom::physics {
 
@@ -74,6 +76,29 @@ Eigen::Vector3d pair_velocity(const response::RepulsionPair& p, const State& s) 
 }
 }  // namespace
 
+Eigen::VectorXd hinge_bending_stiffness(const State& s) {
+  const int h = s.num_hinges();
+  const DataMaterial* data = data_material_of(s.material);
+  if (!data) return Eigen::VectorXd::Constant(h, s.material.bending);
+  Eigen::VectorXd k(h);
+  auto material_area = [&](int a, int b, int c) {
+    const Eigen::Vector2d p = s.u.row(b) - s.u.row(a), q = s.u.row(c) - s.u.row(a);
+    return 0.5 * std::abs(p.x() * q.y() - p.y() * q.x());
+  };
+  for (int i = 0; i < h; ++i) {
+    const int t[4] = {s.hinges(i, 0), s.hinges(i, 1), s.hinges(i, 2), s.hinges(i, 3)};
+    bending::Vec12 x;
+    for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+    // ARCSIM_FORMAT.md §7.4: ARCSim's θ has the opposite sign of Loom's dihedral_angle
+    const double theta = -bending::dihedral_angle(x);
+    const Eigen::Vector2d du = (s.u.row(t[1]) - s.u.row(t[0])).transpose();  // vert n0 -> n1, both sides
+    const double kappa = hinge_curvature(theta, du.norm(), material_area(t[0], t[1], t[2]), material_area(t[1], t[0], t[3]));
+    if (!std::isfinite(kappa)) not_finite("curvature of hinge " + std::to_string(i));
+    k[i] = data->bending_edge_stiffness(kappa, du, du);
+  }
+  return k;
+}
+
 void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& opt,
               SystemMatrix* matrix, AssemblyResult& out) {
   const int n = s.num_vertices();
@@ -91,21 +116,30 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
   }
   const Material& mat = s.material;
 
+  const DataMaterial* data = data_material_of(mat);
   if (opt.terms.stretching) {
     const stretching::Stiffness k{mat.k0, mat.k1, mat.k2, mat.k3};
+    const bool exact_data = data && mat.stiffness_derivative;
     for (int f = 0; f < s.num_faces(); ++f) {
       const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
       stretching::Vec9 x;
       for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
       const Eigen::Matrix2d beta = beta_of(s, f);
       const double A = s.rest_area[f];
-      const double W = stretching::energy(x, beta, A, k);
-      const stretching::Vec9 g = stretching::gradient(x, beta, A, k);
+      // data-driven: K(G) per face (ARCSIM_FORMAT.md §8.3), exact or with K frozen
+      if (data && !data_stretching::green_strain(x, beta).allFinite())
+        not_finite("Green strain of face " + std::to_string(f));
+      const double W = data ? data_stretching::energy(x, beta, A, *data) : stretching::energy(x, beta, A, k);
+      const stretching::Vec9 g = !data      ? stretching::gradient(x, beta, A, k)
+                                 : exact_data ? data_stretching::gradient(x, beta, A, *data)
+                                              : data_stretching::frozen_gradient(x, beta, A, *data);
       if (!std::isfinite(W) || !g.allFinite()) not_finite("stretching energy of face " + std::to_string(f));
       out.stretching_energy += W;
       for (int a = 0; a < 3; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
       if (matrix || want_hv) {
-        const stretching::Mat9 H = stretching::hessian(x, beta, A, k, opt.project_psd);
+        const stretching::Mat9 H = !data      ? stretching::hessian(x, beta, A, k, opt.project_psd)
+                                   : exact_data ? data_stretching::hessian(x, beta, A, *data, opt.project_psd)
+                                                : data_stretching::frozen_hessian(x, beta, A, *data, opt.project_psd);
         if (!H.allFinite()) not_finite("stretching Hessian of face " + std::to_string(f));
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b) {
@@ -118,19 +152,22 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     }
   }
 
-  if (opt.terms.bending && mat.bending > 0) {
+  if (opt.terms.bending && (data || mat.bending > 0)) {
+    // k_b per hinge: constant, or the data material's k_e at these positions (ARCSIM_FORMAT.md
+    // §8.4-§8.5: the same energy form with k_b = k_e, frozen while differentiating)
+    const Eigen::VectorXd kb = hinge_bending_stiffness(s);
     for (int h = 0; h < s.num_hinges(); ++h) {
       const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
       bending::Vec12 x;
       for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
       const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
-      const double W = bending::energy(x, rest, w, mat.bending);
-      const bending::Vec12 g = bending::gradient(x, rest, w, mat.bending);
+      const double W = bending::energy(x, rest, w, kb[h]);
+      const bending::Vec12 g = bending::gradient(x, rest, w, kb[h]);
       if (!std::isfinite(W) || !g.allFinite()) not_finite("bending energy of hinge " + std::to_string(h));
       out.bending_energy += W;
       for (int a = 0; a < 4; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
       if (matrix || want_hv) {
-        const bending::Mat12 H = bending::hessian(x, rest, w, mat.bending);  // PSD by construction
+        const bending::Mat12 H = bending::hessian(x, rest, w, kb[h]);  // PSD by construction
         for (int a = 0; a < 4; ++a)
           for (int b = 0; b < 4; ++b) {
             const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
@@ -161,9 +198,9 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
   }
 
   if (opt.terms.handles && ext.handle_stiffness > 0) {
-    const double k = ext.handle_stiffness;
     for (std::size_t j = 0; j < ext.handle_vertices.size(); ++j) {
       const int i = ext.handle_vertices[j];
+      const double k = ext.handle_stiffness * (ext.handle_weights.empty() ? 1.0 : ext.handle_weights[j]);
       const Eigen::Vector3d xi = s.x.row(i).transpose(), target = ext.handle_targets.row(j).transpose();
       out.handle_energy += handle_spring::energy(xi, target, k);
       out.force.segment<3>(3 * i) -= handle_spring::gradient(xi, target, k);

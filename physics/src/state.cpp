@@ -7,6 +7,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/physics/energies/bending.hpp"
 #include "loom/physics/energies/stretching.hpp"
+#include "loom/physics/materials/data_material.hpp"
 
 namespace loom::physics {
 
@@ -30,6 +31,7 @@ void rebuild_rest_data(State& s, bool rest_angles_from_world) {
   s.Dm_inv.resize(m, 4);
   s.rest_area.resize(m);
   s.mass = Eigen::VectorXd::Zero(n);
+  const double density = effective_density(s.material);  // a data material's table density (ARCSIM_FORMAT.md §8.9)
   for (int f = 0; f < m; ++f) {
     Eigen::Vector3i t = s.faces.row(f).transpose();
     for (int k = 0; k < 3; ++k)
@@ -44,7 +46,7 @@ void rebuild_rest_data(State& s, bool rest_angles_from_world) {
                       " has a non-positive material area (inverted or degenerate rest triangle)");
     s.Dm_inv.row(f) << beta(0, 0), beta(0, 1), beta(1, 0), beta(1, 1);
     s.rest_area[f] = area;
-    for (int k = 0; k < 3; ++k) s.mass[t[k]] += s.material.density * area / 3.0;  // METHOD.md §1
+    for (int k = 0; k < 3; ++k) s.mass[t[k]] += density * area / 3.0;  // METHOD.md §1
   }
   s.hinge_weight.resize(h);
   s.hinge_rest_angle = Eigen::VectorXd::Zero(h);

@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "loom/core/errors.hpp"
+#include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/progress.hpp"
 #include "loom/experiments/scene.hpp"
@@ -15,10 +16,18 @@
 namespace loom::experiments {
 
 int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}});
+  Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}, {"format", true},
+                   {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}});
   if (args.positional().size() != 1 || !args.has("out"))
-    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]");
-  Scene scene = load_scene(args.positional()[0]);
+    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--format arcsim|loom] "
+                "[--ignore-unsupported]");
+  ArcsimImport imp;
+  bool arcsim = false;
+  Scene scene = load_any_scene(args.positional()[0], scene_format(args), arcsim_options(args), &imp, &arcsim);
+  if (arcsim) {
+    print_import("loom run", imp, out, err);
+    scene.import_notes = imp.notes();
+  }
   const long frames = args.get_int("frames", scene.end_frame);
   if (frames < 0) throw Error("--frames: expected a non-negative frame count, got " + std::to_string(frames));
   scene.end_frame = static_cast<int>(frames);

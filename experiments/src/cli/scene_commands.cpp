@@ -9,16 +9,21 @@
 #include "loom/core/obj_io.hpp"
 #include "loom/core/primitives.hpp"
 #include "loom/core/sheet.hpp"
+#include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/scene.hpp"
 
 namespace loom::experiments {
 
 int cmd_validate(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"resolved", false}});
-  if (args.positional().size() != 1) throw Error("usage: loom validate SCENE.json [--resolved]");
+  Args args(argv, {{"resolved", false}, {"format", true}, {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}, {"frames", true}});
+  if (args.positional().size() != 1)
+    throw Error("usage: loom validate SCENE.json [--resolved] [--format arcsim|loom] [--ignore-unsupported]");
   try {
-    Scene s = load_scene(args.positional()[0]);
+    ArcsimImport imp;
+    bool arcsim = false;
+    Scene s = load_any_scene(args.positional()[0], scene_format(args), arcsim_options(args), &imp, &arcsim);
+    if (arcsim) print_import("loom validate", imp, args.has("resolved") ? err : out, err);
     if (args.has("resolved"))
       out << scene_to_json(s).dump(2) << "\n";
     else

@@ -92,7 +92,7 @@ void RemeshStage::initialise(Simulation& sim) {
   for (int c = 0; c < sim.num_cloths(); ++c) {
     references_.push_back(core::make_reference(sim.mesh(c)));
     const remesh::RemeshParams& p = scene_.cloths[c].remesh;
-    if (uniform_) {
+    if (uniform_ || p.uniform_once) {
       // The baseline: refined once to the finest size the adaptive run may use.
       remesh::remesh_static(sim.mesh(c), p, remesh::uniform_metric(p.sizing.size_min));
       sim.resync_from_mesh(c);
@@ -206,7 +206,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   long counts[4] = {0, 0, 0, 0};
   separation_totals_ = SeparationTotals{};
   for (int c = 0; c < sim.num_cloths(); ++c)
-    if (scene_.cloths[c].remesh.enabled) remesh_cloth(sim, c, t, counts);
+    if (scene_.cloths[c].remesh.enabled && !scene_.cloths[c].remesh.uniform_once) remesh_cloth(sim, c, t, counts);
   core::json& extra = sim.telemetry_extra();
   extra["splits"] = counts[0];
   extra["flips"] = counts[1];

@@ -15,7 +15,9 @@ RunOutput::RunOutput(const std::string& dir, const Scene& scene) : dir_(dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "frames", ec);
   if (ec) throw Error("cannot create output folder " + dir + ": " + ec.message());
-  core::write_file_atomic((fs::path(dir) / "config.json").string(), scene_to_json(scene).dump(2) + "\n");
+  core::json config = scene_to_json(scene);
+  if (!scene.import_notes.is_null()) config["imported_from"] = scene.import_notes;
+  core::write_file_atomic((fs::path(dir) / "config.json").string(), config.dump(2) + "\n");
   telemetry_.open(fs::path(dir) / "telemetry.jsonl", std::ios::trunc);
   if (!telemetry_) throw Error("cannot write " + (fs::path(dir) / "telemetry.jsonl").string());
 }

@@ -22,7 +22,14 @@ void set_handle_vertex(core::ClothMesh& mesh, int vertex, bool pinned, bool pres
 
 ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
   core::TriangleSoup soup;
-  if (!c.mesh.empty()) {
+  if (!c.mesh.empty() && c.obj_dialect == ObjDialect::Arcsim) {
+    // ARCSim's material coordinates are metres whether they come from vt or from (x, y); the
+    // cloth transform's scale (carried as uv_scale) scales all of them (ARCSIM_FORMAT.md §2.1).
+    core::ObjReadOptions opt;
+    opt.dialect = core::ObjDialect::Arcsim;
+    soup = core::read_obj_soup(c.mesh, opt);
+    for (auto& u : soup.u) u *= c.uv_scale;
+  } else if (!c.mesh.empty()) {
     core::ObjReadOptions opt;
     opt.uv_scale = c.uv_scale;
     soup = core::read_obj_soup(c.mesh, opt);
@@ -38,9 +45,24 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
   }
   for (auto& x : soup.x) x = apply_transform(c.transform, x);
   ClothMeshPtr mesh(new core::ClothMesh(core::build_cloth_mesh(soup)));
-  for (auto v : mesh->mesh().vertices())
-    mesh->velocity(v) = core::Vector3(c.velocity.x(), c.velocity.y(), c.velocity.z());
+  for (auto v : mesh->mesh().vertices()) {
+    const core::Point3& p = mesh->x(v);
+    const Eigen::Vector3d x(p.x(), p.y(), p.z());
+    const Eigen::Vector3d vel = c.velocity + c.angular_velocity.cross(x - c.velocity_origin);
+    mesh->velocity(v) = core::Vector3(vel.x(), vel.y(), vel.z());
+  }
   if (mesh->num_faces() == 0) throw ConfigError(key_path, "the cloth has no faces");
+  const int n = static_cast<int>(mesh->num_vertices());
+  for (std::size_t k = 0; k < c.preserve_vertices.size(); ++k) {
+    const int id = c.preserve_vertices[k];
+    if (id < 0 || id >= n)
+      throw ConfigError(key_path + ".preserve_vertices[" + std::to_string(k) + "]",
+                        "vertex id " + std::to_string(id) + " is out of range (the cloth has " + std::to_string(n) + " vertices)");
+    mesh->set_preserved(core::VertexId(static_cast<core::Mesh::size_type>(id)), true);
+  }
+  if (c.preserve_boundary)
+    for (auto v : mesh->mesh().vertices())
+      if (mesh->mesh().is_border(v)) mesh->set_preserved(v, true);
   return mesh;
 }
 

@@ -9,6 +9,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/core/export.hpp"
 #include "loom/experiments/sim/motion.hpp"
+#include "loom/physics/materials/data_material.hpp"
 #include "loom/physics/strain_limiting.hpp"
 
 namespace loom::experiments {
@@ -49,6 +50,9 @@ core::json FrameTelemetry::to_json() const {
 
 Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
   for (std::size_t c = 0; c < scene_.cloths.size(); ++c) {
+    // a data-driven material's table (ARCSIM_FORMAT.md §8), relative to the scene's folder
+    physics::load_material_data(scene_.cloths[c].material, scene_.dir,
+                                "cloths[" + std::to_string(c) + "].material.data");
     Cloth cl;
     cl.mesh = build_cloth(scene_.cloths[c], "cloths[" + std::to_string(c) + "]");
     cloths_.push_back(std::move(cl));
@@ -59,10 +63,14 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
     rh.cloth = spec.cloth;
     rh.soft = spec.soft;
     rh.motion = spec.motion;
+    rh.start_time = spec.start_time;
     rh.end_time = spec.end_time;
+    rh.fade_time = spec.fade_time;
+    rh.motion_relative = spec.motion_relative;
     rh.mesh_vertices = select_handle_vertices(*cloths_[spec.cloth].mesh, spec, "handles[" + std::to_string(h) + "]");
-    // Hard handles pin; every handle vertex, soft ones too, is preserved by remeshing.
-    for (int v : rh.mesh_vertices) set_handle_vertex(*cloths_[spec.cloth].mesh, v, !rh.soft, true);
+    // Every handle vertex, soft ones too, is preserved by remeshing from the start; hard ones are
+    // pinned once the handle is active.
+    for (int v : rh.mesh_vertices) set_handle_vertex(*cloths_[spec.cloth].mesh, v, false, true);
     handles_.push_back(std::move(rh));
   }
   for (int c = 0; c < num_cloths(); ++c) {
@@ -71,9 +79,26 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
   }
   for (auto& h : handles_) {
     const core::MeshArrays& a = cloths_[h.cloth].arrays;
+    for (int v : h.mesh_vertices) h.rest_u.push_back(a.u.row(a.index.to_dense[v]).transpose());
+  }
+  activate_handles(0.0);  // handles with start_time 0 hold from the initial state
+}
+
+void Simulation::activate_handles(double t_next) {
+  for (auto& h : handles_) {
+    if (h.active || h.released || t_next < h.start_time) continue;
+    h.active = true;
+    Cloth& cl = cloths_[h.cloth];
+    const Pose at = motion_pose(h.motion, t_next);
+    h.rest_positions.clear();
     for (int v : h.mesh_vertices) {
-      h.rest_positions.push_back(a.x.row(a.index.to_dense[v]).transpose());
-      h.rest_u.push_back(a.u.row(a.index.to_dense[v]).transpose());
+      const int dense = cl.arrays.index.to_dense[v];
+      const Eigen::Vector3d x = cl.state.x.row(dense).transpose();
+      h.rest_positions.push_back(h.motion_relative ? at.apply_inverse(x) : x);
+      if (!h.soft) {
+        set_handle_vertex(*cl.mesh, v, true, true);
+        cl.state.pinned[dense] = 1;
+      }
     }
   }
 }
@@ -115,7 +140,7 @@ std::vector<Eigen::Vector2d> Simulation::held_material_points(int c) const {
 
 void Simulation::release_handles(double dt) {
   for (auto& h : handles_) {
-    if (h.released || time_ < h.end_time - 0.5 * dt) continue;
+    if (h.released || time_ < h.end_time + h.fade_time - 0.5 * dt) continue;
     h.released = true;
     Cloth& cl = cloths_[h.cloth];
     for (int v : h.mesh_vertices) {
@@ -144,13 +169,17 @@ physics::StepInputs Simulation::step_inputs(int c, double t_next, double dt) con
   in.forces.handle_stiffness = scene_.integrator.handle_stiffness;
   std::vector<Eigen::Vector3d> soft_targets, pin_targets;
   for (const auto& h : handles_) {
-    if (h.cloth != c || h.released) continue;
+    if (h.cloth != c || h.released || !h.active) continue;
     const Pose pose = motion_pose(h.motion, t_next);
+    // Strength: 1 up to end_time, then the fade of ARCSIM_FORMAT.md §5.1 (soft handles only).
+    double w = 1.0;
+    if (t_next > h.end_time) w = std::pow(std::max(0.0, 1.0 - (t_next - h.end_time) / (h.fade_time + handle_fade_epsilon)), 4);
     for (std::size_t k = 0; k < h.mesh_vertices.size(); ++k) {
       const int dense = cl.arrays.index.to_dense[h.mesh_vertices[k]];
       const Eigen::Vector3d target = pose.apply(h.rest_positions[k]);
       if (h.soft) {
         in.forces.handle_vertices.push_back(dense);
+        in.forces.handle_weights.push_back(w);
         soft_targets.push_back(target);
       } else {
         in.pin_vertices.push_back(dense);
@@ -167,6 +196,7 @@ physics::StepInputs Simulation::step_inputs(int c, double t_next, double dt) con
 
 void Simulation::step_all(double dt, int halvings_left, FrameTelemetry& tel, double* phase) {
   release_handles(dt);
+  activate_handles(time_ + dt);
   std::vector<physics::State> saved;
   for (const auto& cl : cloths_) saved.push_back(cl.state);
   const double t_next = time_ + dt;

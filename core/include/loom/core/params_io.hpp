@@ -54,6 +54,7 @@ std::string child_path(const std::string& path, const std::string& key);
 class JsonReadVisitor {
  public:
   static constexpr bool reading = true;
+  static constexpr bool writing = false;
   JsonReadVisitor(const json& j, std::string path) : j_(j), path_(std::move(path)) {
     if (!j_.is_object())
       throw ConfigError(path_.empty() ? "(top level)" : path_,
@@ -62,8 +63,10 @@ class JsonReadVisitor {
 
   void field(const char* key, double& v, Range r, const char* unit, const char* doc) {
     if (const json* x = find(key)) {
-      if (!x->is_number()) type_error(key, "a number", *x);
-      double d = x->get<double>();
+      // "inf" and "-inf": how the resolved configuration writes infinities (JSON has none).
+      const bool inf_text = x->is_string() && (*x == "inf" || *x == "-inf");
+      if (!x->is_number() && !inf_text) type_error(key, "a number", *x);
+      double d = inf_text ? (*x == "inf" ? 1.0 : -1.0) * std::numeric_limits<double>::infinity() : x->get<double>();
       if (!r.contains(d))
         throw ConfigError(child_path(path_, key), "value " + x->dump() + " is out of range " + r.describe() +
                                                       (unit && *unit ? std::string(" ") + unit : ""));
@@ -224,6 +227,7 @@ class JsonReadVisitor {
 class JsonWriteVisitor {
  public:
   static constexpr bool reading = false;
+  static constexpr bool writing = true;
   json out = json::object();
 
   void field(const char* key, double& v, Range, const char*, const char*) { out[key] = finite_or_string(v); }
@@ -270,6 +274,7 @@ class JsonWriteVisitor {
 class DocVisitor {
  public:
   static constexpr bool reading = false;
+  static constexpr bool writing = false;
   explicit DocVisitor(std::string prefix = "") : prefix_(std::move(prefix)) {}
   std::vector<std::string> lines;
 
@@ -344,8 +349,10 @@ json params_to_json(const T& p) {
   return std::move(w.out);
 }
 
-// Parses JSON text; throws ParseError with file and line on a syntax error.
-json parse_json_text(const std::string& text, const std::string& file);
-json read_json_file(const std::string& path);
+// Parses JSON text; throws ParseError with file and line on a syntax error. With
+// `allow_comments`, `//` and `/* */` comments are whitespace (the ARCSim scene and material
+// dialect); Loom's own files are strict JSON.
+json parse_json_text(const std::string& text, const std::string& file, bool allow_comments = false);
+json read_json_file(const std::string& path, bool allow_comments = false);
 
 }  // namespace loom::core

@@ -51,5 +51,16 @@ int cmd_quality(const std::vector<std::string>& args, std::ostream& out, std::os
 int cmd_fuzz(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_ccd(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_convert(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+
+// Scene-format flags shared by run, validate and convert (src/cli/convert.cpp):
+// --format arcsim|loom|auto, --ignore-unsupported, --frames (an endless ARCSim scene's length).
+struct ArcsimImportOptions;
+struct ArcsimImport;
+enum class SceneFormat;
+ArcsimImportOptions arcsim_options(const Args& args);
+SceneFormat scene_format(const Args& args);
+// The one line saying the file was read as an ARCSim scene (out), warnings and ignored features (err).
+void print_import(const std::string& command, const ArcsimImport& imp, std::ostream& out, std::ostream& err);
 
 }  // namespace loom::experiments

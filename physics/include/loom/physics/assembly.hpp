@@ -22,6 +22,9 @@ struct ExternalForces {
   std::vector<int> handle_vertices;
   MatX3 handle_targets;
   double handle_stiffness = 0.0;  // N/m
+  // Optional strength w in [0, 1] per handle vertex (a handle fading out): stiffness w k.
+  // Empty: 1 for every handle vertex.
+  std::vector<double> handle_weights;
   // Proximity pairs of this step (METHOD.md §5) with the penalty stiffness k (N/m) and the
   // repulsion thickness (m): the penalty acts within d = 2 x repulsion_thickness.
   std::vector<response::RepulsionPair> repulsion_pairs;
@@ -74,6 +77,15 @@ struct AssemblyResult {
     return stretching_energy + bending_energy + gravity_energy + handle_energy + repulsion_energy;
   }
 };
+
+// Bending stiffness k_b of every hinge (N m, h entries). Analytic material: `bending` everywhere.
+// Data-driven material (ARCSIM_FORMAT.md §8.4): k_e from the curvature κ = θ l / (A0 + A1) at the
+// state's positions x and the edge's material direction; assemble evaluates it at the positions
+// it assembles, which for the implicit step are the start-of-step positions, and holds it constant
+// when differentiating (k_e frozen per step, as in the reference). θ here is ARCSim's signed angle
+// (§7.4), the negative of bending::dihedral_angle: positive when the cloth folds towards the front
+// side of its faces (the side their counter-clockwise normals point to).
+Eigen::VectorXd hinge_bending_stiffness(const State& state);
 
 // Sums every enabled term at the state's positions. `matrix` (optional) must match the state's
 // topology; its values are overwritten. Throws SolverError naming the face, hinge or vertex

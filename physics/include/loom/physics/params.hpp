@@ -1,8 +1,13 @@
 #pragma once
 // Physics parameters (METHOD.md §4-§7) with defaults and units. CGAL-free.
+#include <memory>
+#include <string>
+
 #include "loom/core/params_io.hpp"
 
 namespace loom::physics {
+
+class DataMaterial;  // materials/data_material.hpp
 
 struct StrainLimits {
   bool enabled = false;
@@ -11,6 +16,9 @@ struct StrainLimits {
 };
 
 // Cloth material (METHOD.md §4 forces, §7 strain limits).
+// Either analytic (density, k0..k3, bending) or data-driven: `data` names an ARCSim material file
+// (ARCSIM_FORMAT.md §8, Wang, O'Brien and Ramamoorthi 2011) whose density and stretching and
+// bending tables replace density, k0..k3 and bending, scaled by the multipliers (§2.3).
 struct Material {
   double density = 0.15;  // kg/m^2 (areal)
   // Orthotropic StVK in the warp/weft frame: W = A [k0 E00² + 2 k1 E00 E11 + k2 E11² + k3 E01²] / 2
@@ -21,6 +29,17 @@ struct Material {
   double bending = 5e-5;  // k_b, N m
   double damping = 0.0;   // γ, s (stiffness-proportional damping)
   StrainLimits strain_limits;
+  // ---- data-driven material (ARCSIM_FORMAT.md §8; materials/data_material.hpp) ----
+  std::string data;              // material file, relative to the scene's folder; "" = analytic
+  double thicken = 1.0;          // multiplies density, stretching and bending (§2.3)
+  double density_mult = 1.0;     // multiplies the file's area density
+  double stretching_mult = 1.0;  // multiplies every stretching sample (after the clamp and factor 2)
+  double bending_mult = 1.0;     // multiplies the bending table
+  // true: the stretching force is the exact gradient of E(G) = (A/2) Gᵀ K(G) G including dK/dG
+  // (conservative); false: ARCSim's force with K frozen (dK/dG ignored, §8.3)
+  bool stiffness_derivative = true;
+  // The loaded table (not serialised): set by load_material_data from `data` and the multipliers.
+  std::shared_ptr<const DataMaterial> data_table;
 };
 
 // The linear solve of the implicit step.
@@ -108,6 +127,18 @@ void visit(V& v, Material& m) {
   v.field("bending", m.bending, core::Range::nonnegative(), "N m", "bending stiffness k_b");
   v.field("damping", m.damping, core::Range::nonnegative(), "s", "stiffness-proportional damping γ");
   v.object("strain_limits", m.strain_limits, "strain limiting (METHOD.md §7)");
+  v.field("data", m.data,
+          "ARCSim material file (density, stretching and bending tables; ARCSIM_FORMAT.md §8), relative to the "
+          "scene's folder; replaces density, k0..k3 and bending; \"\" = the analytic material");
+  v.field("thicken", m.thicken, core::Range::positive(), "",
+          "multiplies the data material's density, stretching and bending (data only)");
+  v.field("density_mult", m.density_mult, core::Range::positive(), "", "multiplies the data file's area density");
+  v.field("stretching_mult", m.stretching_mult, core::Range::nonnegative(), "",
+          "multiplies the data material's stretching samples");
+  v.field("bending_mult", m.bending_mult, core::Range::nonnegative(), "", "multiplies the data material's bending table");
+  v.field("stiffness_derivative", m.stiffness_derivative,
+          "data material: exact stretching force including dK/dG (true, conservative) or ARCSim's force with "
+          "the looked-up stiffness frozen (false)");
 }
 
 template <class V>

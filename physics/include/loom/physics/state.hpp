@@ -22,7 +22,7 @@ struct State {
   MatX3 x0;                     // n x 3 start-of-step positions (m)
   MatX3 v;                      // n x 3 velocities (m/s)
   MatX2 u;                      // n x 2 material coordinates (m)
-  Eigen::VectorXd mass;         // n lumped masses: Σ over incident faces of density * A / 3 (kg)
+  Eigen::VectorXd mass;         // n lumped masses: Σ over incident faces of ρ A / 3 (kg), ρ = effective_density(material)
   std::vector<std::uint8_t> pinned;  // n: 1 for a hard pin (its DOFs are prescribed, not solved)
 
   // ---- per face, m rows ----

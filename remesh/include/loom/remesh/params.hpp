@@ -31,6 +31,9 @@ struct SizingParams {
 
 struct RemeshParams {
   bool enabled = true;                 // remesh every frame (false: fixed mesh)
+  // Refine once at the start to an isotropic size_min mesh, then keep it (ARCSim's
+  // magic.fixed_high_res_mesh; the same as `loom run --uniform` for this cloth).
+  bool uniform_once = false;
   SizingParams sizing;
   double edge_flip_threshold = 0.01;   // ε of the anisotropic Delaunay test
   double collapse_hysteresis = 0.1;    // α: new edges after a collapse have size <= 1 - α
@@ -70,6 +73,7 @@ void visit(V& v, SizingParams& p) {
 template <class V>
 void visit(V& v, RemeshParams& p) {
   v.field("enabled", p.enabled, "remesh every frame");
+  v.field("uniform_once", p.uniform_once, "refine once to an isotropic size_min mesh, then keep it fixed");
   v.object("sizing", p.sizing, "the sizing field");
   v.field("edge_flip_threshold", p.edge_flip_threshold, core::Range::nonnegative(), "", "ε, flip hysteresis");
   v.field("collapse_hysteresis", p.collapse_hysteresis, core::Range::closed(0, 0.5), "", "α, collapse hysteresis");

@@ -43,10 +43,16 @@ struct ResolvedHandle {
   int cloth = 0;
   bool soft = false;
   Motion motion;
+  double start_time = 0;  // s, HandleSpec::start_time
   double end_time = 0;    // s, HandleSpec::end_time
-  bool released = false;  // past end_time: its vertices are free and no longer tracked
+  double fade_time = 0;   // s, HandleSpec::fade_time
+  bool motion_relative = false;
+  bool active = false;    // captured (from the first step ending at or after start_time)
+  bool released = false;  // past end_time (+ fade_time): its vertices are free and no longer tracked
   std::vector<int> mesh_vertices;
-  std::vector<Eigen::Vector3d> rest_positions;  // world positions at t = 0
+  // Positions the motion carries: the vertices' world positions at activation (mapped through
+  // the inverse of the activation pose when motion_relative).
+  std::vector<Eigen::Vector3d> rest_positions;
   // Material coordinates of the handle's vertices: pinned vertices survive remeshing with their
   // u unchanged, so the handle finds them again after every topology change.
   std::vector<Eigen::Vector2d> rest_u;
@@ -116,6 +122,7 @@ class Simulation {
   void remap_handles(int c);
   // Releases every handle whose end_time has come by the start of a step of length dt.
   void release_handles(double dt);
+  void activate_handles(double t_next);
 
   Scene scene_;
   std::vector<Cloth> cloths_;

@@ -43,13 +43,7 @@ struct Corner {
   int vt;  // 0-based, -1 when the corner gives none
 };
 
-std::vector<std::string> tokens_of(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream is(s);
-  std::string w;
-  while (is >> w) out.push_back(w);
-  return out;
-}
+
 
 // The smallest interior angle of triangle (a, b, c), in [0, pi]; 0 when degenerate.
 double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -70,7 +64,7 @@ class ArcsimReader {
     std::string raw = text;
     auto hash = raw.find('#');  // whole-line and trailing comments
     if (hash != std::string::npos) raw.resize(hash);
-    tok_ = tokens_of(raw);
+    tok_ = detail::obj_tokens(raw);
     if (tok_.empty()) return;
     const std::string& kw = tok_[0];
     if (kw == "v") return node();

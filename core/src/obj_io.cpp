@@ -14,6 +14,14 @@
 
 namespace loom::core {
 
+std::vector<std::string> detail::obj_tokens(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream is(line);
+  std::string w;
+  while (is >> w) out.push_back(w);
+  return out;
+}
+
 double detail::parse_obj_number(const std::string& tok, const std::string& file, int line) {
   const char* b = tok.c_str();
   char* end = nullptr;
@@ -28,13 +36,7 @@ double detail::parse_obj_number(const std::string& tok, const std::string& file,
 
 namespace {
 
-std::vector<std::string> split_ws(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream is(s);
-  std::string w;
-  while (is >> w) out.push_back(w);
-  return out;
-}
+
 
 double parse_number(const std::string& tok, const std::string& file, int line) {
   return detail::parse_obj_number(tok, file, line);
@@ -119,7 +121,7 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
     ++line;
     auto hash = raw.find('#');
     if (hash != std::string::npos) raw.resize(hash);
-    auto tok = split_ws(raw);
+    auto tok = detail::obj_tokens(raw);
     if (tok.empty()) continue;
     const std::string& kw = tok[0];
     if (kw == "v") {

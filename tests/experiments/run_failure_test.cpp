@@ -83,7 +83,7 @@ TEST(RunFailure, SeparationThatDoesNotConvergeIsAnError) {
                 "remesh": {"sizing": {"size_min": 0.05, "size_max": 0.2}}}],
     "obstacles": [{"mesh": ")" + sphere + R"("}],
     "solver": {"outer_iterations": 1, "inner_iterations": 1},
-    "collision": {"separation_rounds": 1}, "end_frame": 2
+    "collision": {"separation_rounds": 1, "separation_rollback": false}, "end_frame": 2
   })", {"start-up remeshing failed", "separation", "did not converge", "face "});
 }
 

@@ -1,6 +1,7 @@
 #include "loom/experiments/sim/remesh_stage.hpp"
 
 #include <chrono>
+#include <optional>
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
@@ -114,6 +115,10 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
     ctx.obstacles.push_back(queries.back().get());
   }
   const physics::State before = sim.state(c);  // pre-remesh u, x, faces for the side lookup
+  // The pre-remesh mesh, intersection-free at the end of the time steps: kept if the separation
+  // after this remesh fails (collision.separation_rollback).
+  std::optional<core::ClothMesh> saved;
+  if (scene_.collision.enabled && scene_.collision.separation_rollback) saved.emplace(mesh);
   const remesh::RemeshParams& rp = scene_.cloths[c].remesh;
   remesh::RemeshStats st = remesh::remesh(mesh, rp, ctx);
   if (!st.split_converged)
@@ -136,13 +141,17 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   double separation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sim.resync_from_mesh(c);
   t0 = std::chrono::steady_clock::now();
-  if (scene_.collision.enabled) separate_face_pairs(sim, c, t, before);
+  if (scene_.collision.enabled && !separate_face_pairs(sim, c, t, before)) {
+    mesh = *saved;
+    sim.resync_from_mesh(c);
+    ++separation_totals_.rollbacks;
+  }
   separation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sim.add_hook_seconds("separation", separation_s);
 }
 
 // METHOD.md §3, separation after remeshing, for intersecting face pairs, on the resynced state.
-void RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before) {
+bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before) {
   physics::State& s = sim.state(c);
   physics::response::SeparationParams params;
   params.projection_thickness = scene_.collision.projection_thickness;
@@ -161,12 +170,14 @@ void RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   separation_totals_.pairs += r.pairs;
   separation_totals_.rounds = std::max(separation_totals_.rounds, r.rounds);
   separation_totals_.converged &= r.converged;
+  if (!r.converged && scene_.collision.separation_rollback) return false;
   if (!r.converged)
     throw SolverError("separation after remeshing cloth " + std::to_string(c) + " did not converge in " +
                       std::to_string(params.rounds) + " rounds: " + std::to_string(r.remaining_obstacle) +
                       " cloth-obstacle and " + std::to_string(r.remaining_self) +
                       " cloth-cloth face pairs still intersect" + r.first_remaining +
                       " (collision.separation_rounds)");
+  return true;
 }
 
 // METHOD.md §3, separation after remeshing, for obstacles: a split places its vertex at the
@@ -215,6 +226,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   extra["separation_pairs"] = separation_totals_.pairs;
   extra["separation_rounds"] = separation_totals_.rounds;
   extra["separation_converged"] = separation_totals_.converged;
+  extra["remesh_rollbacks"] = separation_totals_.rollbacks;
 }
 
 void RemeshStage::measure(Simulation& sim) {

@@ -62,7 +62,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   std::vector<double> faces, verts, wall;
   std::map<std::string, double> phases;
   std::map<std::string, std::vector<double>> quality;
-  double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0;
+  double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0, rollbacks = 0;
   double penetrations_max = 0, stretch_max = 0, stretch_p99_max = 0, impacts_max = 0, pairs_max = 0;
   bool invariants_ok = true;
   int frames = 0;
@@ -85,6 +85,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
     impacts_max = std::max(impacts_max, num(r, "impacts"));
     pairs_max = std::max(pairs_max, num(r, "proximity_pairs"));
     splits += num(r, "splits");
+    rollbacks += num(r, "remesh_rollbacks");
     flips += num(r, "flips");
     collapses += num(r, "collapses");
     if (auto it = r.find("invariants_ok"); it != r.end() && it->is_boolean()) invariants_ok &= it->get<bool>();
@@ -120,6 +121,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   s["proximity_pairs_max"] = pairs_max;
   s["invariants_ok"] = invariants_ok;
   s["splits"] = splits;
+  s["remesh_rollbacks_total"] = rollbacks;
   s["flips"] = flips;
   s["collapses"] = collapses;
   for (const auto& [k, v] : quality) s[k + "_median"] = median(v);

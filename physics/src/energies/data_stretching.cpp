@@ -32,9 +32,7 @@ Kinematics kinematics(const Vec9& x, const Eigen::Matrix2d& beta) {
   k.J.block<1, 3>(1, 3) = k.f1.transpose();
   k.J.block<1, 3>(2, 0) = 0.5 * k.f1.transpose();
   k.J.block<1, 3>(2, 3) = 0.5 * k.f0.transpose();
-  k.D.row(1) = beta.row(0);
-  k.D.row(2) = beta.row(1);
-  k.D.row(0) = -beta.row(0) - beta.row(1);
+  k.D = stretching::incidence_times_beta(beta);
   return k;
 }
 
@@ -67,17 +65,7 @@ Vec9 to_vertices(const Vec6& gF, const Eigen::Matrix<double, 3, 2>& D) {
   return g;
 }
 
-Mat9 to_vertices(const Mat6& HF, const Eigen::Matrix<double, 3, 2>& D) {
-  Mat9 H;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
-      for (int c = 0; c < 2; ++c)
-        for (int d = 0; d < 2; ++d) b += D(i, c) * D(j, d) * HF.block<3, 3>(3 * c, 3 * d);
-      H.block<3, 3>(3 * i, 3 * j) = b;
-    }
-  return H;
-}
+Mat9 to_vertices(const Mat6& HF, const Eigen::Matrix<double, 3, 2>& D) { return stretching::hessian_to_vertices(HF, D); }
 
 // ∂E/∂G with dK/dG: (A/2) [dKᵀ q + dqᵀ K].
 Eigen::Vector3d energy_gradient_in_strain(const Eigen::Vector3d& G, const StretchStiffness& s, double area) {

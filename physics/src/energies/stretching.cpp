@@ -7,7 +7,6 @@
 
 namespace loom::physics::stretching {
 
-namespace {
 // D = Δ β (3x2): F = X D, so ∂F/∂x_j = D_{j·} (Δ the 3x2 incidence matrix [[-1,-1],[1,0],[0,1]]).
 Eigen::Matrix<double, 3, 2> incidence_times_beta(const Eigen::Matrix2d& beta) {
   Eigen::Matrix<double, 3, 2> D;
@@ -16,6 +15,8 @@ Eigen::Matrix<double, 3, 2> incidence_times_beta(const Eigen::Matrix2d& beta) {
   D.row(0) = -beta.row(0) - beta.row(1);
   return D;
 }
+
+namespace {
 
 struct Strain {
   Eigen::Vector3d f0, f1;  // columns of F
@@ -86,13 +87,16 @@ Mat9 hessian(const Vec9& x, const Eigen::Matrix2d& beta, double area, const Stif
   Hf.block<3, 3>(3, 0) = Hf.block<3, 3>(0, 3).transpose();
   Hf *= area;
   if (project) Hf = project_psd<6>(Hf);
-  Eigen::Matrix<double, 3, 2> D = incidence_times_beta(beta);
+  return hessian_to_vertices(Hf, incidence_times_beta(beta));
+}
+
+Mat9 hessian_to_vertices(const Eigen::Matrix<double, 6, 6>& HF, const Eigen::Matrix<double, 3, 2>& D) {
   Mat9 H;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
       for (int c = 0; c < 2; ++c)
-        for (int d = 0; d < 2; ++d) b += D(i, c) * D(j, d) * Hf.block<3, 3>(3 * c, 3 * d);
+        for (int d = 0; d < 2; ++d) b += D(i, c) * D(j, d) * HF.block<3, 3>(3 * c, 3 * d);
       H.block<3, 3>(3 * i, 3 * j) = b;
     }
   return H;

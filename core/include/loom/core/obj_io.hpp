@@ -124,6 +124,8 @@ TriangleSoup parse_obj_arcsim(std::istream& in, const std::string& name, const O
                               ObjExtras* extras);
 // A finite number that is the whole token, else ParseError(file, line).
 double parse_obj_number(const std::string& tok, const std::string& file, int line);
+// The whitespace-separated tokens of a line.
+std::vector<std::string> obj_tokens(const std::string& line);
 }  // namespace detail
 
 // Atomically writes `text` to `path` (temporary file beside it, then rename).

@@ -107,6 +107,10 @@ struct CollisionParams {
   bool self_pairs_interior_only = true;  // self proximity: keep pairs with interior closest points only
   int impact_zone_rounds = 100;
   int separation_rounds = 10;           // detect/solve rounds of separation after remeshing
+  // When the separation after a remesh does not converge: true keeps the frame's pre-remesh mesh
+  // (which the time step left free of intersections) and counts a rollback in telemetry; false
+  // ends the run with an error.
+  bool separation_rollback = true;
   int dt_halvings = 3;                  // retries with a halved time step before failing
 };
 
@@ -213,6 +217,9 @@ void visit(V& v, CollisionParams& p) {
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
   v.field("separation_rounds", p.separation_rounds, core::Range::at_least(1), "",
           "detect/solve rounds of the face-pair separation after remeshing (METHOD.md §3)");
+  v.field("separation_rollback", p.separation_rollback,
+          "a remesh whose separation does not converge is undone (the pre-remesh mesh is kept) instead of "
+          "ending the run");
   v.field("dt_halvings", p.dt_halvings, core::Range::closed(0, 10), "", "time-step halvings on failure");
 }
 

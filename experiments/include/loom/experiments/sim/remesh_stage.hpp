@@ -43,11 +43,13 @@ class RemeshStage {
   long separate_from_obstacles(core::ClothMesh& mesh,
                                const std::vector<std::unique_ptr<MeshObstacleQuery>>& queries) const;
   // Face-pair separation of cloth c after its remesh; `before` is its pre-remesh state.
-  void separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before);
+  // Returns false when it did not converge and the rollback policy applies (else throws).
+  bool separate_face_pairs(Simulation& sim, int c, double t, const physics::State& before);
   struct SeparationTotals {
     long pairs = 0;
     int rounds = 0;
     bool converged = true;
+    long rollbacks = 0;  // remeshes undone because their separation did not converge
   };
   const Scene& scene_;
   SeparationTotals separation_totals_;

@@ -19,6 +19,11 @@ struct Stiffness {
 bool rest_data(const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2,
                Eigen::Matrix2d& beta, double& area);
 
+// D = [[-1,-1],[1,0],[0,1]] β (3x2): ∂F/∂x_i = D(i, :) per vertex.
+Eigen::Matrix<double, 3, 2> incidence_times_beta(const Eigen::Matrix2d& beta);
+// A 6x6 Hessian in the columns of F carried to the 9 vertex coordinates through D.
+Mat9 hessian_to_vertices(const Eigen::Matrix<double, 6, 6>& HF, const Eigen::Matrix<double, 3, 2>& D);
+
 // F = [x1-x0, x2-x0] β.   x: 9 stacked coordinates.
 Eigen::Matrix<double, 3, 2> deformation_gradient(const Vec9& x, const Eigen::Matrix2d& beta);
 

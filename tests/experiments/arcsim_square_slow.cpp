@@ -1,0 +1,30 @@
+// ARCSim's default repulsion thickness (1 mm) on experiments/arcsim/conf/square.json: the square
+// is lifted by two corners, released, and falls onto itself on the ground. At frame 64 the
+// separation after one remesh cannot resolve five cloth-cloth pairs; that remesh is undone
+// (collision.separation_rollback) and the run completes with 0 penetrations at every frame.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "loom/core/params_io.hpp"
+#include "test_support.hpp"
+
+using loom::core::json;
+
+TEST(ArcsimSquareSlow, FoldOntoItselfCompletesWithRolledBackRemeshes) {
+  const std::string dir = loom::test::temp_dir();
+  const auto r = loom::test::run_loom("run " + loom::test::source_dir() + "/experiments/arcsim/conf/square.json --out " +
+                                      dir + "/out --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(dir + "/out/summary.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const json s = json::parse(ss.str());
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_EQ(s["frames"], 75);
+  EXPECT_EQ(s["penetrations_max"], 0.0);
+  EXPECT_TRUE(s["invariants_ok"].get<bool>());
+  EXPECT_GE(s["remesh_rollbacks_total"].get<double>(), 1.0);
+}

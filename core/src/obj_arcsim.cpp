@@ -405,7 +405,10 @@ TriangleSoup detail::parse_obj_arcsim(std::istream& in, const std::string& name,
   ArcsimReader reader(name, opt);
   std::string raw;
   int line = 0;
-  while (std::getline(in, raw)) reader.line(raw, ++line);
+  while (std::getline(in, raw)) {
+    if (line == 0 && raw.rfind(detail::utf8_bom, 0) == 0) raw.erase(0, detail::utf8_bom.size());
+    reader.line(raw, ++line);
+  }
   return reader.finish(extras);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -13,6 +14,8 @@
 #include "loom/core/errors.hpp"
 
 namespace loom::core {
+
+const std::string detail::utf8_bom = "\xEF\xBB\xBF";
 
 std::vector<std::string> detail::obj_tokens(const std::string& line) {
   std::vector<std::string> out;
@@ -119,6 +122,7 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
   int line = 0;
   while (std::getline(in, raw)) {
     ++line;
+    if (line == 1 && raw.rfind(detail::utf8_bom, 0) == 0) raw.erase(0, detail::utf8_bom.size());  // an editor's byte-order mark
     auto hash = raw.find('#');
     if (hash != std::string::npos) raw.resize(hash);
     auto tok = detail::obj_tokens(raw);
@@ -205,6 +209,10 @@ TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadO
 }
 
 TriangleSoup read_obj_soup(const std::string& path, const ObjReadOptions& opt, ObjExtras* extras) {
+  // A directory, device or FIFO is refused before reading (/dev/zero would never end).
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw ParseError(path, 0, "not a regular file (a directory, device or pipe)");
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, "cannot open file");
   return parse_obj(in, path, opt, extras);

@@ -1,6 +1,7 @@
 #include "loom/core/params_io.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -74,6 +75,9 @@ json parse_json_text(const std::string& text, const std::string& file, bool allo
 }
 
 json read_json_file(const std::string& path, bool allow_comments) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw ParseError(path, 0, "not a regular file (a directory, device or pipe)");
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, "cannot open file");
   std::stringstream ss;

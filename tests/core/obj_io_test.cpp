@@ -203,3 +203,26 @@ TEST(ObjWrite, UnwritablePathThrows) {
 TEST(ObjRead, MissingFileIsAParseError) {
   EXPECT_THROW(read_obj_soup("/nonexistent/file.obj"), ParseError);
 }
+
+TEST(ObjIo, DirectoriesAndDevicesAreRefusedBeforeReading) {
+  const std::string dir = loom::test::temp_dir();
+  for (const std::string& path : {dir, std::string("/dev/zero")}) {
+    try {
+      read_obj_soup(path);
+      FAIL() << "no error for " << path;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ObjIo, ByteOrderMarkIsSkippedInBothDialects) {
+  const std::string text = "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_EQ(parse(text).x.size(), 3u);
+  ObjReadOptions arcsim;
+  arcsim.dialect = ObjDialect::Arcsim;
+  EXPECT_EQ(parse(text, arcsim).tris.size(), 1u);
+  // Elsewhere than at the start of the file it is still an unknown statement.
+  expect_parse_error("v 0 0 0\n\xEF\xBB\xBFv 1 0 0\n", 2, "unknown OBJ statement");
+}

@@ -95,6 +95,19 @@ TEST(Scene, StructuralErrors) {
                       "selects vertices");
   expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"vertices": [0], "motion": {"keyframes":
       [{"time": 1}, {"time": 0.5}]}}]})", "handles[0].motion.keyframes", "must increase");
+  // A zero rotation axis with a non-zero angle would silently drop the rotation.
+  expect_config_error(R"({"cloths": [{"sheet": {}, "transform": {"rotate_axis": [0, 0, 0], "rotate_deg": 30}}]})",
+                      "cloths[0].transform.rotate_axis", "zero rotation axis");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"vertices": [0], "motion": {"keyframes":
+      [{"time": 1, "rotate_axis": [0, 0, 0], "rotate_deg": 5}]}}]})", "handles[0].motion.keyframes[0].rotate_axis",
+                      "zero rotation axis");
+  // Keyframe scale and velocity belong to catmull_rom motions.
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"vertices": [0], "motion": {"keyframes":
+      [{"time": 1, "scale": 2}]}}]})", "handles[0].motion.keyframes", "need interpolation catmull_rom");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"vertices": [0], "fade_time": 1}]})",
+                      "handles[0].fade_time", "only soft handles can fade");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"vertices": [0], "start_time": 2, "end_time": 1}]})",
+                      "handles[0].start_time", "start_time exceeds end_time");
 }
 
 TEST(Scene, MissingMeshFileIsNamed) {

@@ -126,6 +126,8 @@ TriangleSoup parse_obj_arcsim(std::istream& in, const std::string& name, const O
 double parse_obj_number(const std::string& tok, const std::string& file, int line);
 // The whitespace-separated tokens of a line.
 std::vector<std::string> obj_tokens(const std::string& line);
+// The UTF-8 byte-order mark some editors put at the start of a file; both dialects skip it.
+extern const std::string utf8_bom;
 }  // namespace detail
 
 // Atomically writes `text` to `path` (temporary file beside it, then rename).

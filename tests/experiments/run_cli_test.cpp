@@ -175,3 +175,20 @@ TEST(RunCli, BadArgumentsAndHandlesAreClearErrors) {
   EXPECT_NE(r.out.find("handles[0].vertices[1]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("out of range"), std::string::npos) << r.out;
 }
+
+TEST(RunCli, SummaryReportsPeakMemoryAndCpuUtilisation) {
+  const std::string dir = loom::test::temp_dir();
+  const std::string scene = loom::test::write_text(dir, "s.json", R"({
+    "cloths": [{"sheet": {"nx": 6, "ny": 6}, "remesh": {"enabled": false}}],
+    "handles": [{"vertices": [0]}], "end_frame": 3})");
+  const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const json s = json::parse(read(dir + "/out/summary.json"));
+  // A process of Loom's size holds a few MiB at least and far less than the machine.
+  EXPECT_GT(s["peak_rss_mib"].get<double>(), 1.0);
+  EXPECT_LT(s["peak_rss_mib"].get<double>(), 4096.0);
+  // CPU time over wall time: positive, and not above the cores the process can use (plus rounding).
+  EXPECT_GT(s["cpu_utilisation"].get<double>(), 0.0);
+  EXPECT_LT(s["cpu_utilisation"].get<double>(), 64.0);
+  EXPECT_GE(s["process_wall_s"].get<double>(), s["wall_s"].get<double>());
+}

@@ -1,4 +1,6 @@
 // loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]: the adaptive simulation loop.
+#include <sys/resource.h>
+
 #include <chrono>
 #include <ostream>
 
@@ -15,7 +17,23 @@
 
 namespace loom::experiments {
 
+namespace {
+// The process's peak resident memory (MiB) and CPU time over wall time since `start` (1 = one
+// core busy throughout), for summary.json.
+core::json process_usage(std::chrono::steady_clock::time_point start) {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const double cpu = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return {{"peak_rss_mib", static_cast<double>(u.ru_maxrss) / 1024.0},  // ru_maxrss is in KiB on Linux
+          {"cpu_utilisation", wall > 0 ? cpu / wall : 0.0},
+          {"process_wall_s", wall}};
+}
+}  // namespace
+
 int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  const auto started = std::chrono::steady_clock::now();
   Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}, {"format", true},
                    {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}});
   if (args.positional().size() != 1 || !args.has("out"))
@@ -47,7 +65,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     const std::string message = what + ": " + e.what();
     try {
       output.write_failure(sim, message);
-      write_run_summary(output.dir(), message);
+      write_run_summary(output.dir(), message, process_usage(started));
     } catch (const std::exception& again) {
       err << "loom run: could not write the failure files: " << again.what() << "\n";
     }
@@ -103,7 +121,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     if (!quiet) progress.update(f);
   }
   if (!quiet) progress.finish();
-  core::json summary = write_run_summary(output.dir());
+  core::json summary = write_run_summary(output.dir(), "", process_usage(started));
   out << "wrote " << scene.end_frame + 1 << " frames to " << output.dir() << " (vertices mean "
       << summary["vertices_mean"].get<double>() << ", " << summary["s_per_frame_median"].get<double>()
       << " s per frame median, penetrations " << summary["penetrations_total"].get<double>() << ")\n";

@@ -128,8 +128,9 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   return s;
 }
 
-core::json write_run_summary(const std::string& run_dir, const std::string& failure) {
+core::json write_run_summary(const std::string& run_dir, const std::string& failure, const core::json& process) {
   core::json s = summarize_telemetry(read_telemetry((fs::path(run_dir) / "telemetry.jsonl").string()));
+  for (auto it = process.begin(); it != process.end(); ++it) s[it.key()] = it.value();
   s["status"] = failure.empty() ? "completed" : "failed";
   if (!failure.empty()) s["error"] = failure;
   core::write_file_atomic((fs::path(run_dir) / "summary.json").string(), s.dump(2) + "\n");

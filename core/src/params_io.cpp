@@ -74,7 +74,7 @@ json parse_json_text(const std::string& text, const std::string& file, bool allo
   }
 }
 
-json read_json_file(const std::string& path, bool allow_comments) {
+std::string read_text_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
     throw ParseError(path, 0, "not a regular file (a directory, device or pipe)");
@@ -82,7 +82,11 @@ json read_json_file(const std::string& path, bool allow_comments) {
   if (!in) throw ParseError(path, 0, "cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_json_text(ss.str(), path, allow_comments);
+  return ss.str();
+}
+
+json read_json_file(const std::string& path, bool allow_comments) {
+  return parse_json_text(read_text_file(path), path, allow_comments);
 }
 
 }  // namespace loom::core

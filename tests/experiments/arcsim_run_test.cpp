@@ -18,12 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string examples() { return loom::test::source_dir() + "/experiments/arcsim"; }
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 TEST(ArcsimRun, RunsAnArcsimSceneAndConvertsItBitIdentically) {
@@ -32,12 +26,12 @@ TEST(ArcsimRun, RunsAnArcsimSceneAndConvertsItBitIdentically) {
   const auto a = run_loom("run " + conf + " --out " + dir + "/a --frames 4 --quiet");
   ASSERT_EQ(a.exit_code, 0) << a.out;
   EXPECT_NE(a.out.find("is an ARCSim scene"), std::string::npos) << a.out;
-  const json config = json::parse(slurp(dir + "/a/config.json"));
+  const json config = json::parse(loom::test::read_file(dir + "/a/config.json"));
   EXPECT_EQ(config["imported_from"]["format"], "arcsim");
 
   const auto c = run_loom("convert " + conf + " -o " + dir + "/converted/square.json");
   ASSERT_EQ(c.exit_code, 0) << c.out;
-  const json loom_scene = json::parse(slurp(dir + "/converted/square.json"));
+  const json loom_scene = json::parse(loom::test::read_file(dir + "/converted/square.json"));
   EXPECT_EQ(loom_scene["cloths"][0]["obj_dialect"], "arcsim");
   EXPECT_FALSE(fs::path(loom_scene["cloths"][0]["mesh"].get<std::string>()).is_absolute());
   const auto b = run_loom("run " + dir + "/converted/square.json --out " + dir + "/b --frames 4 --quiet");
@@ -47,7 +41,7 @@ TEST(ArcsimRun, RunsAnArcsimSceneAndConvertsItBitIdentically) {
   for (const auto& e : fs::directory_iterator(dir + "/a/frames")) {
     const std::string name = e.path().filename().string();
     ASSERT_TRUE(fs::exists(dir + "/b/frames/" + name)) << name;
-    EXPECT_EQ(slurp(e.path().string()), slurp(dir + "/b/frames/" + name)) << name << " differs";
+    EXPECT_EQ(loom::test::read_file(e.path().string()), loom::test::read_file(dir + "/b/frames/" + name)) << name << " differs";
     ++compared;
   }
   EXPECT_GE(compared, 5 * 2);  // 5 cloth frames and 5 obstacle frames
@@ -60,15 +54,8 @@ TEST(ArcsimRun, HandleMotionIsRelativeToItsActivationPose) {
   const auto r = run_loom("run " + examples() + "/conf/square.json --out " + dir + "/r --frames 25 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   auto corner_z = [&](const std::string& frame) {
-    std::ifstream in(dir + "/r/frames/" + frame);
     double best = -1e9;
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("v ", 0) != 0) continue;
-      std::istringstream ss(line.substr(2));
-      double x, y, z;
-      ss >> x >> y >> z;
-      best = std::max(best, z);
-    }
+    for (const Eigen::Vector3d& p : loom::test::obj_vertices(dir + "/r/frames/" + frame)) best = std::max(best, p.z());
     return best;
   };
   const double z0 = corner_z("00000.obj"), z25 = corner_z("00025.obj");
@@ -81,7 +68,7 @@ TEST(ArcsimRun, UnsupportedFeatureStopsTheRunUnlessIgnored) {
   fs::create_directories(dir + "/conf");
   fs::copy(examples() + "/meshes", dir + "/meshes", fs::copy_options::recursive);
   fs::copy(examples() + "/materials", dir + "/materials", fs::copy_options::recursive);
-  std::string text = slurp(examples() + "/conf/square.json");
+  std::string text = loom::test::read_file(examples() + "/conf/square.json");
   const std::string what = "\"materials\": [{\"data\": \"materials/knit.json\"}]";
   text.replace(text.find(what), what.size(), "\"materials\": [{\"data\": \"materials/knit.json\", \"yield_curv\": 40}]");
   std::ofstream(dir + "/conf/plastic.json") << text;
@@ -92,7 +79,7 @@ TEST(ArcsimRun, UnsupportedFeatureStopsTheRunUnlessIgnored) {
       << r.out;
   const auto g = run_loom("run " + dir + "/conf/plastic.json --out " + dir + "/g --frames 1 --quiet --ignore-unsupported");
   ASSERT_EQ(g.exit_code, 0) << g.out;
-  const json config = json::parse(slurp(dir + "/g/config.json"));
+  const json config = json::parse(loom::test::read_file(dir + "/g/config.json"));
   ASSERT_EQ(config["imported_from"]["ignored"].size(), 1u);
   EXPECT_NE(config["imported_from"]["ignored"][0].get<std::string>().find("yield_curv"), std::string::npos);
   // --format loom reads it as a Loom scene: Loom's strict reader names the first unknown key.

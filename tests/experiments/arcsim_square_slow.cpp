@@ -4,8 +4,6 @@
 // (collision.separation_rollback) and the run completes with 0 penetrations at every frame.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "loom/core/params_io.hpp"
@@ -18,10 +16,7 @@ TEST(ArcsimSquareSlow, FoldOntoItselfCompletesWithRolledBackRemeshes) {
   const auto r = loom::test::run_loom("run " + loom::test::source_dir() + "/experiments/arcsim/conf/square.json --out " +
                                       dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  std::ifstream in(dir + "/out/summary.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const json s = json::parse(ss.str());
+  const json s = json::parse(loom::test::read_file(dir + "/out/summary.json"));
   EXPECT_EQ(s["status"], "completed");
   EXPECT_EQ(s["frames"], 75);
   EXPECT_EQ(s["penetrations_max"], 0.0);

@@ -14,12 +14,6 @@
 using loom::core::json;
 
 namespace {
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string scene_text(const std::string& material) {
   return R"({
@@ -36,7 +30,7 @@ std::string scene_text(const std::string& material) {
 TEST(DataMaterialRun, SceneWithAMaterialFileRunsAFewFrames) {
   const std::string dir = loom::test::temp_dir();
   // the material sits next to the scene: `data` is relative to the scene's folder
-  loom::test::write_text(dir, "synthetic.json", read_text(loom::test::source_dir() + "/tests/data/materials/synthetic.json"));
+  loom::test::write_text(dir, "synthetic.json", loom::test::read_file(loom::test::source_dir() + "/tests/data/materials/synthetic.json"));
   for (const char* derivative : {"true", "false"}) {
     const std::string scene = loom::test::write_text(
         dir, std::string("hang_") + derivative + ".json",
@@ -44,7 +38,7 @@ TEST(DataMaterialRun, SceneWithAMaterialFileRunsAFewFrames) {
     const std::string out = dir + "/out_" + derivative;
     const auto r = loom::test::run_loom("run " + scene + " --out " + out + " --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.out;
-    const json summary = json::parse(read_text(out + "/summary.json"));
+    const json summary = json::parse(loom::test::read_file(out + "/summary.json"));
     EXPECT_EQ(summary.at("status"), "completed");
     EXPECT_EQ(summary.at("frames"), 3);  // simulated frames (frame 0 is the initial state)
     std::ifstream tel(out + "/telemetry.jsonl");
@@ -55,7 +49,7 @@ TEST(DataMaterialRun, SceneWithAMaterialFileRunsAFewFrames) {
     EXPECT_TRUE(std::isfinite(last_elastic));
     EXPECT_GT(last_elastic, 0.0) << "the hanging sheet stretches under gravity";
     // the resolved configuration keeps the material keys
-    const json config = json::parse(read_text(out + "/config.json"));
+    const json config = json::parse(loom::test::read_file(out + "/config.json"));
     EXPECT_EQ(config.at("cloths")[0].at("material").at("data"), "synthetic.json");
     EXPECT_EQ(config.at("cloths")[0].at("material").at("thicken"), 2.0);
   }

@@ -14,29 +14,10 @@ namespace fs = std::filesystem;
 using loom::core::json;
 
 namespace {
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 std::vector<json> telemetry(const std::string& dir) {
   std::vector<json> out;
   std::ifstream in(dir + "/telemetry.jsonl");
   for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
-  return out;
-}
-// Vertex positions ("v x y z" lines) of an OBJ file.
-std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {
-  std::vector<Eigen::Vector3d> out;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("v ", 0) == 0) {
-      std::istringstream ss(line.substr(2));
-      Eigen::Vector3d p;
-      ss >> p.x() >> p.y() >> p.z();
-      out.push_back(p);
-    }
   return out;
 }
 std::string scene_path(const std::string& name) { return loom::test::source_dir() + "/experiments/scenes/" + name; }
@@ -46,16 +27,16 @@ TEST(RunCli, WritesConfigFramesAndTelemetry) {
   const std::string dir = loom::test::temp_dir() + "/out";
   auto r = loom::test::run_loom("run " + scene_path("hanging_sheet.json") + " --out " + dir + " --frames 3 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const json config = json::parse(read(dir + "/config.json"));
+  const json config = json::parse(loom::test::read_file(dir + "/config.json"));
   EXPECT_EQ(config["end_frame"], 3);
   EXPECT_EQ(config["frame_steps"], 8);
   EXPECT_TRUE(config["cloths"][0].contains("material"));
   for (int f = 0; f <= 3; ++f) {
     char name[32];
     std::snprintf(name, sizeof name, "/frames/%05d.obj", f);
-    const std::string obj = read(dir + name);
+    const std::string obj = loom::test::read_file(dir + name);
     EXPECT_NE(obj.find("\nvt "), std::string::npos) << name << " has no material coordinates";
-    EXPECT_EQ(obj_vertices(dir + name).size(), 441u) << name;
+    EXPECT_EQ(loom::test::obj_vertices(dir + name).size(), 441u) << name;
   }
   EXPECT_FALSE(fs::exists(dir + "/frames/00004.obj"));
   const auto tel = telemetry(dir);
@@ -89,8 +70,8 @@ TEST(RunCli, FreeFallFollowsTheBackwardEulerTrajectory) {
   const std::string dir = loom::test::temp_dir() + "/out";
   auto r = loom::test::run_loom("run " + scene_path("free_fall.json") + " --out " + dir + " --frames 5 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto start = obj_vertices(dir + "/frames/00000.obj");
-  const auto end = obj_vertices(dir + "/frames/00005.obj");
+  const auto start = loom::test::obj_vertices(dir + "/frames/00000.obj");
+  const auto end = loom::test::obj_vertices(dir + "/frames/00005.obj");
   ASSERT_EQ(start.size(), end.size());
   ASSERT_FALSE(start.empty());
   const int n = 5 * 8;
@@ -114,9 +95,9 @@ TEST(RunCli, HardHandlesFollowTheirKeyframedMotion) {
   })");
   auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto start = obj_vertices(dir + "/out/frames/00000.obj");
-  const auto mid = obj_vertices(dir + "/out/frames/00002.obj");   // t = 0.08: 0.4 of the way
-  const auto end = obj_vertices(dir + "/out/frames/00005.obj");   // t = 0.2: the keyframe
+  const auto start = loom::test::obj_vertices(dir + "/out/frames/00000.obj");
+  const auto mid = loom::test::obj_vertices(dir + "/out/frames/00002.obj");   // t = 0.08: 0.4 of the way
+  const auto end = loom::test::obj_vertices(dir + "/out/frames/00005.obj");   // t = 0.2: the keyframe
   for (int v : {20, 24}) {
     EXPECT_NEAR(mid[v].z() - start[v].z(), 0.5 * 0.4, 1e-6);
     EXPECT_NEAR(end[v].z() - start[v].z(), 0.5, 1e-6);
@@ -146,8 +127,8 @@ TEST(RunCli, SolverFailureKeepsTheLastGoodFrameAndNamesStepAndFace) {
   EXPECT_TRUE(fs::exists(dir + "/out/frames/00000.obj"));
   EXPECT_TRUE(fs::exists(dir + "/out/last_good.obj"));
   EXPECT_TRUE(fs::exists(dir + "/out/error.txt"));
-  EXPECT_EQ(obj_vertices(dir + "/out/last_good.obj").size(), 25u);
-  for (const auto& p : obj_vertices(dir + "/out/last_good.obj")) EXPECT_TRUE(p.allFinite());
+  EXPECT_EQ(loom::test::obj_vertices(dir + "/out/last_good.obj").size(), 25u);
+  for (const auto& p : loom::test::obj_vertices(dir + "/out/last_good.obj")) EXPECT_TRUE(p.allFinite());
 }
 
 TEST(RunCli, BadArgumentsAndHandlesAreClearErrors) {
@@ -183,7 +164,7 @@ TEST(RunCli, SummaryReportsPeakMemoryAndCpuUtilisation) {
     "handles": [{"vertices": [0]}], "end_frame": 3})");
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const json s = json::parse(read(dir + "/out/summary.json"));
+  const json s = json::parse(loom::test::read_file(dir + "/out/summary.json"));
   // A process of Loom's size holds a few MiB at least and far less than the machine.
   EXPECT_GT(s["peak_rss_mib"].get<double>(), 1.0);
   EXPECT_LT(s["peak_rss_mib"].get<double>(), 4096.0);

@@ -19,12 +19,6 @@ namespace fs = std::filesystem;
 using loom::core::json;
 
 namespace {
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Runs `scene` (JSON text) and checks the failure files; `parts` must all appear in the message,
 // in error.txt and in the summary's error.
@@ -33,7 +27,7 @@ void expect_failed_run(const std::string& scene_text, const std::vector<std::str
   const std::string scene = loom::test::write_text(dir, "scene.json", scene_text);
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  const std::string error = read(dir + "/out/error.txt");
+  const std::string error = loom::test::read_file(dir + "/out/error.txt");
   for (const auto& p : parts) {
     EXPECT_NE(r.out.find(p), std::string::npos) << "message lacks '" << p << "': " << r.out;
     EXPECT_NE(error.find(p), std::string::npos) << "error.txt lacks '" << p << "': " << error;
@@ -51,7 +45,7 @@ void expect_failed_run(const std::string& scene_text, const std::vector<std::str
     }
   EXPECT_GT(vertices, 0);
   ASSERT_TRUE(fs::exists(dir + "/out/summary.json"));
-  const json summary = json::parse(read(dir + "/out/summary.json"));
+  const json summary = json::parse(loom::test::read_file(dir + "/out/summary.json"));
   EXPECT_EQ(summary.value("status", ""), "failed");
   for (const auto& p : parts) EXPECT_NE(summary.value("error", "").find(p), std::string::npos) << summary.dump();
 }
@@ -125,7 +119,7 @@ TEST(RunFailure, ACompletedRunSaysSo) {
   })");
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const json summary = json::parse(read(dir + "/out/summary.json"));
+  const json summary = json::parse(loom::test::read_file(dir + "/out/summary.json"));
   EXPECT_EQ(summary.value("status", ""), "completed");
   EXPECT_FALSE(summary.contains("error"));
   EXPECT_FALSE(fs::exists(dir + "/out/error.txt"));

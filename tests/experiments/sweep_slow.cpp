@@ -16,21 +16,6 @@
 
 using loom::core::json;
 
-namespace {
-std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {
-  std::vector<Eigen::Vector3d> out;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("v ", 0) == 0) {
-      std::istringstream ss(line.substr(2));
-      Eigen::Vector3d p;
-      ss >> p.x() >> p.y() >> p.z();
-      out.push_back(p);
-    }
-  return out;
-}
-}  // namespace
-
 TEST(SphereSweep, ReducedResolutionThroughTheFirstSweep) {
   const std::string scenes = loom::test::source_dir() + "/experiments/scenes";
   std::ifstream in(scenes + "/sphere_sweep.json");
@@ -58,7 +43,7 @@ TEST(SphereSweep, ReducedResolutionThroughTheFirstSweep) {
   // Frame 75: the sphere at its far point (y = -1.5); the sheet left behind, every vertex more
   // than 0.5 m from the sphere's centre.
   double nearest = INFINITY;
-  for (const auto& p : obj_vertices(dir + "/out/frames/00075.obj"))
+  for (const auto& p : loom::test::obj_vertices(dir + "/out/frames/00075.obj"))
     nearest = std::min(nearest, (p - Eigen::Vector3d(0, -1.5, 0)).norm());
   EXPECT_GT(nearest, 0.5);
 }

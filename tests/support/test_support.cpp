@@ -7,11 +7,32 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
 namespace loom::test {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {
+  std::vector<Eigen::Vector3d> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("v ", 0) == 0) {
+      std::istringstream ss(line.substr(2));
+      Eigen::Vector3d p;
+      ss >> p.x() >> p.y() >> p.z();
+      out.push_back(p);
+    }
+  return out;
+}
 
 CommandResult run_command(const std::string& cmd) {
   CommandResult r;

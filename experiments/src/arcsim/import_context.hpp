@@ -8,6 +8,18 @@
 
 namespace loom::experiments::arcsim {
 
+// ARCSim 0.2.1's own defaults for keys a scene may leave out (ARCSIM_FORMAT.md §1.3, §6.3).
+namespace defaults {
+inline constexpr double friction = 0.6;               // cloth-cloth Coulomb μ
+inline constexpr double obs_friction = 0.3;           // cloth-obstacle Coulomb μ
+inline constexpr double handle_stiffness = 1e3;       // N/m
+inline constexpr double collision_stiffness = 1e9;    // N/m³
+inline constexpr double repulsion_thickness = 1e-3;   // m
+inline constexpr double projection_ratio = 0.1;       // projection_thickness / repulsion_thickness
+inline constexpr double edge_flip_threshold = 1e-2;
+inline constexpr double wind_density = 1.0;           // kg/m³
+}  // namespace defaults
+
 struct Context {
   ArcsimImportOptions options;
   std::string scene_file;

@@ -6,19 +6,11 @@
 
 #include "import_context.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/experiments/sim/motion.hpp"
 
 namespace loom::experiments::arcsim {
 
 namespace {
-// The keyframe's rotation as the quaternion (cos α/2, sin α/2 â) ARCSim interpolates.
-Eigen::Vector4d quaternion_of(const Keyframe& k) {
-  const double a = k.rotate_deg * M_PI / 180.0;
-  const Eigen::Vector3d axis = k.rotate_deg == 0.0 ? Eigen::Vector3d::Zero() : k.rotate_axis.normalized();
-  Eigen::Vector4d q;
-  q << std::cos(a / 2), std::sin(a / 2) * axis;
-  return q;
-}
-
 // A quaternion (w, x, y, z) back into axis and angle (degrees), keeping its sign: w < 0 is an
 // angle above 180° so that the interpolated channels are exactly ARCSim's.
 void set_rotation(Keyframe& k, const Eigen::Vector4d& q_in) {
@@ -67,7 +59,7 @@ void check_keys(const Motion& m, const std::string& path, Context& ctx) {
       ctx.log.reject(path + "[" + std::to_string(i) + "].time",
                      "keyframe times must increase strictly (" + number(m.keyframes[i - 1].time) + " then " +
                          number(m.keyframes[i].time) + ")");
-    if (quaternion_of(m.keyframes[i]).dot(quaternion_of(m.keyframes[i - 1])) < 0)
+    if (keyframe_quaternion(m.keyframes[i]).dot(keyframe_quaternion(m.keyframes[i - 1])) < 0)
       ctx.log.warn(path + "[" + std::to_string(i) + "].transform.rotate",
                    "more than 180° from the previous keyframe in quaternion space: ARCSim interpolates "
                    "through a near-zero quaternion here (so does Loom)");

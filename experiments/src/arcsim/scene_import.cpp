@@ -20,15 +20,6 @@ const char* const arcsim_top_keys[] = {"motions", "magic", "disable", "obs_frict
                                        "timestep", "save_frames", "duration", "morphs"};
 const char* const loom_top_keys[] = {"integrator", "solver", "collision"};
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw ParseError(path, 0, fs::exists(path, ec) ? "not a regular file" : "cannot open file");
-  std::ifstream in(path);
-  if (!in) throw ParseError(path, 0, "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 bool looks_like_arcsim(const core::json& j) {
@@ -169,7 +160,7 @@ void read_timing(Object& top, Context& ctx) {
 }  // namespace arcsim
 
 ArcsimImport import_arcsim_scene(const std::string& path, const ArcsimImportOptions& opt) {
-  const core::json j = core::parse_json_text(read_text(path), path, /*allow_comments=*/true);
+  const core::json j = core::parse_json_text(core::read_text_file(path), path, /*allow_comments=*/true);
   Context ctx;
   ctx.options = opt;
   ctx.scene_file = path;
@@ -212,7 +203,7 @@ Scene load_any_scene(const std::string& path, SceneFormat format, const ArcsimIm
                      ArcsimImport* import_out, bool* was_arcsim) {
   bool arcsim = format == SceneFormat::Arcsim;
   if (format == SceneFormat::Auto) {
-    const std::string text = read_text(path);
+    const std::string text = core::read_text_file(path);
     try {
       arcsim = looks_like_arcsim(core::parse_json_text(text, path));
     } catch (const ParseError&) {

@@ -19,9 +19,7 @@ Pose pose_of(const Keyframe& k) { return {k.translate, rotation_of(k.rotate_axis
 using Channels = Eigen::Matrix<double, 8, 1>;
 Channels channels_of(const Keyframe& k) {
   Channels c;
-  const double a = k.rotate_deg * M_PI / 180.0;
-  const Eigen::Vector3d axis = k.rotate_deg == 0.0 ? Eigen::Vector3d::Zero() : k.rotate_axis.normalized();
-  c << k.translate, k.scale, std::cos(a / 2), std::sin(a / 2) * axis;
+  c << k.translate, k.scale, keyframe_quaternion(k);
   return c;
 }
 Pose pose_of_channels(const Channels& c) {
@@ -55,6 +53,14 @@ Pose catmull_rom_pose(const std::vector<Keyframe>& keys, double t) {
   return pose_of_channels(x);
 }
 }  // namespace
+
+Eigen::Vector4d keyframe_quaternion(const Keyframe& k) {
+  const double a = k.rotate_deg * M_PI / 180.0;
+  const Eigen::Vector3d axis = k.rotate_deg == 0.0 ? Eigen::Vector3d::Zero() : k.rotate_axis.normalized();
+  Eigen::Vector4d q;
+  q << std::cos(a / 2), std::sin(a / 2) * axis;
+  return q;
+}
 
 Eigen::Vector3d Pose::apply_inverse(const Eigen::Vector3d& y) const {
   if (!(scale > 0)) throw Error("a pose with scale " + std::to_string(scale) + " has no inverse");

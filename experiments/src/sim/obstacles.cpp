@@ -19,7 +19,7 @@ Obstacles::Obstacles(const Scene& scene) {
     const ObstacleSpec& o = scene.obstacles[k];
     core::ObjReadOptions opt;
     opt.material = false;
-    if (o.obj_dialect == ObjDialect::Arcsim) opt.dialect = core::ObjDialect::Arcsim;
+    opt.dialect = o.obj_dialect;
     core::TriangleSoup soup = core::read_obj_soup(o.mesh, opt);
     core::MatX3 x(static_cast<int>(soup.x.size()), 3);
     for (int i = 0; i < x.rows(); ++i) x.row(i) = apply_transform(o.transform, soup.x[i]).transpose();

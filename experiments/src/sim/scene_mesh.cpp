@@ -26,7 +26,7 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
     // ARCSim's material coordinates are metres whether they come from vt or from (x, y); the
     // cloth transform's scale (carried as uv_scale) scales all of them (ARCSIM_FORMAT.md §2.1).
     core::ObjReadOptions opt;
-    opt.dialect = core::ObjDialect::Arcsim;
+    opt.dialect = c.obj_dialect;
     soup = core::read_obj_soup(c.mesh, opt);
     for (auto& u : soup.u) u *= c.uv_scale;
   } else if (!c.mesh.empty()) {

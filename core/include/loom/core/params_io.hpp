@@ -354,5 +354,7 @@ json params_to_json(const T& p) {
 // dialect); Loom's own files are strict JSON.
 json parse_json_text(const std::string& text, const std::string& file, bool allow_comments = false);
 json read_json_file(const std::string& path, bool allow_comments = false);
+// A whole text file; ParseError(path, 0) when it is not a regular file or cannot be opened.
+std::string read_text_file(const std::string& path);
 
 }  // namespace loom::core

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "loom/core/obj_io.hpp"
 #include "loom/core/params_io.hpp"
 #include "loom/core/sheet.hpp"
 #include "loom/physics/params.hpp"
@@ -64,8 +65,9 @@ struct Motion {
 };
 
 // Loom's OBJ, or ARCSim's dialect (core/obj_io.hpp: node/edge/face label lines, polygons,
-// material coordinates (x, y) for corners without vt, and uv_scale applied to all of them).
-enum class ObjDialect { Loom, Arcsim };
+// material coordinates (x, y) for corners without vt; for a cloth, uv_scale then scales all of
+// them).
+using core::ObjDialect;
 
 struct ClothSpec {
   std::string mesh;  // OBJ file (relative to the scene file), or empty for a generated sheet

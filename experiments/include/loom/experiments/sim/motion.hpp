@@ -30,6 +30,10 @@ struct Pose {
 // normalised for use.
 Pose motion_pose(const Motion& motion, double t);
 
+// A keyframe's rotation as the quaternion (w, x, y, z) = (cos α/2, sin α/2 â) that catmull_rom
+// interpolates component by component (angle 0: exactly (1, 0, 0, 0)).
+Eigen::Vector4d keyframe_quaternion(const Keyframe& k);
+
 // x_world = translate + R(rotate_axis, rotate_deg) (scale x)   (scene `transform`).
 Eigen::Vector3d apply_transform(const Transform& tr, const Eigen::Vector3d& x);
 

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 
 #include "loom/core/cloth_mesh.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::core {
 
@@ -194,7 +196,7 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
                        std::to_string(ref->boundary_loops) + ")"});
   if (std::abs(area - ref->material_area) > ref->area_rel_tolerance * std::abs(ref->material_area))
     out.push_back({"material_area", "mesh",
-                   std::to_string(area) + " m^2 (reference " + std::to_string(ref->material_area) + ")"});
+                   num(area) + " m^2 (reference " + num(ref->material_area) + ")"});
 
   // Boundary: every boundary vertex on the reference polyline, every corner still there.
   const double tol = ref->boundary_rel_tolerance * ref->bbox_diagonal;
@@ -210,12 +212,12 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
     }
     if (best > tol)
       out.push_back({"boundary_moved", vid(v),
-                     "boundary vertex lies " + std::to_string(best) + " m off the reference boundary"});
+                     "boundary vertex lies " + num(best) + " m off the reference boundary"});
   }
   for (const auto& c : ref->boundary_corners)
     if (!boundary_at.count({c.x(), c.y()}))
       out.push_back({"boundary_corner_missing",
-                     "u (" + std::to_string(c.x()) + ", " + std::to_string(c.y()) + ")",
+                     "u (" + num(c.x()) + ", " + num(c.y()) + ")",
                      "a corner of the material boundary was removed"});
 
   std::map<std::pair<double, double>, bool> pinned_at;
@@ -224,12 +226,12 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
   for (const auto& p : ref->pinned_u)
     if (!pinned_at.count({p.x(), p.y()}))
       out.push_back({"pinned_vertex_missing",
-                     "u (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")",
+                     "u (" + num(p.x()) + ", " + num(p.y()) + ")",
                      "no pinned or preserved vertex remains at this material point"});
   return r;
 }
 
-InvariantReference make_reference(const ClothMesh& cm) {
+InvariantReference make_reference(ClothMesh& cm) {
   const Mesh& m = cm.mesh();
   InvariantReference ref;
   InvariantReport r = check_invariants(cm, nullptr);
@@ -243,15 +245,32 @@ InvariantReference make_reference(const ClothMesh& cm) {
     if (cm.kept(v)) ref.pinned_u.push_back(ev(cm.u(v)));
   }
   ref.bbox_diagonal = m.number_of_vertices() ? (hi - lo).norm() : 0.0;
+  std::vector<VertexId> corners;
   for (HalfedgeId h : m.halfedges()) {
     if (!m.is_border(h)) continue;
     ref.boundary_segments.push_back({ev(cm.u(m.source(h))), ev(cm.u(m.target(h)))});
     // target(h) is a corner when the boundary turns there (exact predicate).
     VertexId a = m.source(h), b = m.target(h), c = m.target(m.next(h));
-    if (CGAL::orientation(cm.u(a), cm.u(b), cm.u(c)) != CGAL::COLLINEAR)
+    if (CGAL::orientation(cm.u(a), cm.u(b), cm.u(c)) != CGAL::COLLINEAR) {
       ref.boundary_corners.push_back(ev(cm.u(b)));
+      corners.push_back(b);
+    }
   }
+  // The checker requires exactly these corners; the operations keep every preserved vertex.
+  for (VertexId v : corners) cm.set_preserved(v, true);
   return ref;
+}
+
+long mark_reference_corners(ClothMesh& cm, const InvariantReference& ref) {
+  std::set<std::pair<double, double>> corners;
+  for (const Eigen::Vector2d& c : ref.boundary_corners) corners.insert({c.x(), c.y()});
+  long marked = 0;
+  for (VertexId v : cm.mesh().vertices())
+    if (!cm.preserved(v) && corners.count({cm.u(v).x(), cm.u(v).y()})) {
+      cm.set_preserved(v, true);
+      ++marked;
+    }
+  return marked;
 }
 
 }  // namespace loom::core

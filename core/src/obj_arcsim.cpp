@@ -195,6 +195,7 @@ class ArcsimReader {
   void node() {
     auto p = numbers(3, "v x y z", 4);
     soup_.x.emplace_back(p[0], p[1], p[2]);
+    soup_.x_line.push_back(line_);
     extras_.node_label.push_back(0);
     extras_.node_velocity.push_back(Eigen::Vector3d::Zero());
     extras_.node_plastic.push_back(soup_.x.back());

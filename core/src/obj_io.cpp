@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -12,6 +13,7 @@
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::core {
 
@@ -63,10 +65,25 @@ int parse_index(const std::string& tok, int count, const char* what, const std::
 // Material coordinates from the mesh's own plane, for flat meshes without vt.
 void material_from_plane(TriangleSoup& s, double flat_tolerance) {
   const int n = static_cast<int>(s.x.size());
+  // The plane's normal from the faces' normals, each turned to agree with the largest one: a
+  // flat mesh whose faces disagree in orientation still has its plane (validation then names the
+  // inconsistent edges), and a closed surface is found not flat instead of having no normal.
+  // Faces whose cross product overflows are left out (validation names their vertices).
+  std::vector<Eigen::Vector3d> cross;
+  cross.reserve(s.tris.size());
+  Eigen::Vector3d largest = Eigen::Vector3d::Zero();
+  for (const auto& t : s.tris) {
+    const bool in_range = t[0] >= 0 && t[1] >= 0 && t[2] >= 0 && t[0] < n && t[1] < n && t[2] < n;
+    Eigen::Vector3d c = in_range ? Eigen::Vector3d((s.x[t[1]] - s.x[t[0]]).cross(s.x[t[2]] - s.x[t[0]]))
+                                 : Eigen::Vector3d::Zero();
+    if (!c.allFinite()) c.setZero();
+    if (c.norm() > largest.norm()) largest = c;
+    cross.push_back(c);
+  }
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  for (const auto& t : s.tris)
-    normal += (s.x[t[1]] - s.x[t[0]]).cross(s.x[t[2]] - s.x[t[0]]);
-  if (n == 0 || normal.norm() == 0.0) {
+  if (largest.norm() > 0)
+    for (const auto& c : cross) normal += (c.dot(largest) < 0 ? -1.0 : 1.0) * (c / largest.norm());
+  if (n == 0 || normal.norm() == 0.0 || !normal.allFinite()) {
     s.u.assign(n, Eigen::Vector2d::Zero());
     return;  // validation reports the degenerate triangles
   }
@@ -87,7 +104,7 @@ void material_from_plane(TriangleSoup& s, double flat_tolerance) {
   }
   if (worst > flat_tolerance * diag)
     throw MeshError(s.source + ": the mesh has no vt and is not flat (vertex " +
-                    std::to_string(worst_i) + " lies " + std::to_string(worst) +
+                    std::to_string(worst_i) + " lies " + num(worst) +
                     " m off its plane); give material coordinates as vt");
   // u_x along world x projected into the plane (world y when x is along the normal).
   Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - normal.x() * normal;
@@ -133,6 +150,7 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
         throw ParseError(file, line, "malformed vertex: expected 'v x y z'");
       s.x.emplace_back(parse_number(tok[1], file, line), parse_number(tok[2], file, line),
                        parse_number(tok[3], file, line));
+      s.x_line.push_back(line);
       vt_of_vertex.push_back(-1);
       vt_first_line.push_back(0);
     } else if (kw == "vt") {
@@ -202,6 +220,8 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
 
 TriangleSoup parse_obj(std::istream& in, const std::string& file, const ObjReadOptions& opt,
                        ObjExtras* extras) {
+  if (!(opt.uv_scale > 0) || !std::isfinite(opt.uv_scale))
+    throw Error(file + ": uv_scale must be positive and finite (got " + num(opt.uv_scale) + ")");
   if (opt.dialect == ObjDialect::Arcsim) return detail::parse_obj_arcsim(in, file, opt, extras);
   TriangleSoup s = parse_loom(in, file, opt);
   if (extras) default_extras(s, *extras);
@@ -243,15 +263,22 @@ void write_obj(const ClothMesh& cm, std::ostream& out, double uv_scale) {
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write " + tmp);
-    out << text;
-    out.flush();
-    if (!out) throw Error("write failed for " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);
+  const std::string tmp = path + ".tmp";
+  // On any failure the temporary is removed and the message carries the system's reason.
+  auto fail = [&](const std::string& what, int error) {
+    std::remove(tmp.c_str());
+    throw Error(what + ": " + std::strerror(error));
+  };
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) fail("cannot write " + path + " (creating " + tmp + ")", errno);
+  errno = 0;
+  const std::size_t written = text.empty() ? 0 : std::fwrite(text.data(), 1, text.size(), f);
+  const int write_error = written == text.size() ? 0 : (errno ? errno : EIO);
+  const int flush_error = std::fflush(f) == 0 ? 0 : errno;
+  const int close_error = std::fclose(f) == 0 ? 0 : errno;
+  if (write_error || flush_error || close_error)
+    fail("cannot write " + path + " (writing " + tmp + ")", write_error ? write_error : flush_error ? flush_error : close_error);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename " + tmp + " to " + path, errno);
 }
 
 void write_obj(const ClothMesh& cm, const std::string& path, double uv_scale) {

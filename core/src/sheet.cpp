@@ -1,16 +1,26 @@
 #include "loom/core/sheet.hpp"
 
+#include <cmath>
+
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::core {
 
+double sheet_face_count(const SheetSpec& s) { return 2.0 * s.nx * s.ny; }
+
 TriangleSoup make_sheet(const SheetSpec& s) {
-  if (!(s.width > 0) || !(s.height > 0))
-    throw Error("sheet: width and height must be positive (got " + std::to_string(s.width) +
-                " x " + std::to_string(s.height) + ")");
+  if (!(s.width > 0) || !(s.height > 0) || !std::isfinite(s.width) || !std::isfinite(s.height))
+    throw Error("sheet: width and height must be positive and finite (got " + num(s.width) + " x " +
+                num(s.height) + ")");
   if (s.nx < 1 || s.ny < 1)
     throw Error("sheet: resolution must be at least 1 x 1 (got " + std::to_string(s.nx) + " x " +
                 std::to_string(s.ny) + ")");
+  // Before anything is allocated: nx = ny = 100000 would take gigabytes.
+  if (sheet_face_count(s) > s.max_faces)
+    throw Error("sheet: " + std::to_string(s.nx) + " x " + std::to_string(s.ny) + " cells make " +
+                face_budget_exceeded(sheet_face_count(s), s.max_faces,
+                                     "max_faces: loom sheet --max-faces N, scene key remesh.max_faces"));
   TriangleSoup soup;
   soup.source = "sheet " + std::to_string(s.nx) + "x" + std::to_string(s.ny);
   const int cols = s.nx + 1;

@@ -1,5 +1,6 @@
 #include "loom/core/soup.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -7,6 +8,7 @@
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::core {
 
@@ -17,7 +19,26 @@ std::string face_where(const TriangleSoup& soup, int t) {
   return s;
 }
 
+std::string vertex_where(const TriangleSoup& soup, int v) {
+  std::string s = "vertex " + std::to_string(v);
+  if (v >= 0 && v < static_cast<int>(soup.x_line.size()) && soup.x_line[v] > 0)
+    s += " (" + soup.source + ":" + std::to_string(soup.x_line[v]) + ")";
+  return s;
+}
+
 namespace {
+
+// The corner of a face with the largest coordinate magnitude (the one that makes it overflow).
+template <class P>
+int largest_corner(const std::vector<P>& p, const std::array<int, 3>& tr, double* magnitude) {
+  int best = tr[0];
+  *magnitude = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double m = p[tr[k]].cwiseAbs().maxCoeff();
+    if (m > *magnitude) *magnitude = m, best = tr[k];
+  }
+  return best;
+}
 
 struct DirectedUse {
   int tri;
@@ -42,9 +63,9 @@ std::vector<Violation> validate_soup(const TriangleSoup& soup) {
   if (soup.tris.empty()) out.push_back({"empty_mesh", soup.source, "the mesh has no faces"});
   for (int i = 0; i < n; ++i) {
     if (!soup.x[i].allFinite())
-      out.push_back({"non_finite_value", "vertex " + std::to_string(i), "world position is NaN or infinite"});
+      out.push_back({"non_finite_value", vertex_where(soup, i), "world position is NaN or infinite"});
     if (i < static_cast<int>(soup.u.size()) && !soup.u[i].allFinite())
-      out.push_back({"non_finite_value", "vertex " + std::to_string(i), "material coordinate is NaN or infinite"});
+      out.push_back({"non_finite_value", vertex_where(soup, i), "material coordinate is NaN or infinite"});
   }
   if (!out.empty()) return out;
 
@@ -123,7 +144,36 @@ std::vector<Violation> validate_soup(const TriangleSoup& soup) {
                      "its faces form " + std::to_string(fans) + " separate fans (pinched)"});
   }
 
-  // Material triangles: positively oriented, decided exactly.
+  // Coordinates so large that a face's area (a cross product) overflows a double: every length,
+  // area and force computed from them would be infinite. World coordinates first (material
+  // coordinates made from the mesh's plane inherit their size).
+  std::vector<bool> overflow_reported(n, false);
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    if (!tri_ok[t]) continue;
+    const auto& tr = soup.tris[t];
+    const bool world = !(soup.x[tr[1]] - soup.x[tr[0]]).cross(soup.x[tr[2]] - soup.x[tr[0]]).allFinite();
+    const bool material =
+        !world && soup.u.size() == soup.x.size() &&
+        !std::isfinite((soup.u[tr[1]] - soup.u[tr[0]]).x() * (soup.u[tr[2]] - soup.u[tr[0]]).y() -
+                       (soup.u[tr[1]] - soup.u[tr[0]]).y() * (soup.u[tr[2]] - soup.u[tr[0]]).x());
+    if (!world && !material) continue;
+    double magnitude = 0;
+    const int v = world ? largest_corner(soup.x, tr, &magnitude) : largest_corner(soup.u, tr, &magnitude);
+    tri_ok[t] = false;
+    if (overflow_reported[v]) continue;
+    overflow_reported[v] = true;
+    out.push_back({"coordinate_overflow", vertex_where(soup, v),
+                   std::string(world ? "world coordinate too large (" : "material coordinate too large (") +
+                       num(magnitude) + "): coordinates overflow in the area computation of " +
+                       face_where(soup, t)});
+  }
+
+  // Material triangles: positively oriented, decided exactly. When faces disagree in orientation
+  // (reported above), which of them is "clockwise" is arbitrary (material coordinates made from
+  // the mesh's plane follow the majority): only that disagreement is reported, not the faces of
+  // one side as inverted as well. Degenerate triangles are reported either way.
+  bool orientation_disagrees = false;
+  for (const auto& v : out) orientation_disagrees |= v.kind == "inconsistent_orientation";
   if (soup.u.size() == soup.x.size()) {
     for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
       if (!tri_ok[t]) continue;
@@ -132,7 +182,7 @@ std::vector<Violation> validate_soup(const TriangleSoup& soup) {
       Point2 b(soup.u[tr[1]].x(), soup.u[tr[1]].y());
       Point2 c(soup.u[tr[2]].x(), soup.u[tr[2]].y());
       auto o = CGAL::orientation(a, b, c);
-      if (o == CGAL::NEGATIVE)
+      if (o == CGAL::NEGATIVE && !orientation_disagrees)
         out.push_back({"inverted_material_triangle", face_where(soup, t),
                        "clockwise in material space (vt); faces must be counter-clockwise in u"});
       else if (o == CGAL::COLLINEAR)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 #include "loom/physics/cholmod_solver.hpp"
 #include "loom/physics/multigrid.hpp"
 #include "loom/physics/nested_dissection.hpp"
@@ -21,11 +22,6 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 std::string at_step(long step) { return "step " + std::to_string(step) + ": "; }
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 void check_finite_state(const State& s, long step) {
   for (int i = 0; i < s.num_vertices(); ++i) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 #include "loom/physics/multigrid.hpp"
 
 namespace loom::physics {
@@ -101,10 +102,10 @@ void validate(const MultigridParams& p) {
   if (p.coarse_size < 1) fail("coarse_size", "must be at least 1, got " + std::to_string(p.coarse_size));
   if (p.max_levels < 1) fail("max_levels", "must be at least 1, got " + std::to_string(p.max_levels));
   if (!(p.strength_threshold >= 0 && p.strength_threshold <= 1))
-    fail("strength_threshold", "must be in [0, 1], got " + std::to_string(p.strength_threshold));
+    fail("strength_threshold", "must be in [0, 1], got " + num(p.strength_threshold));
   if (p.smoother_sweeps < 1) fail("smoother_sweeps", "must be at least 1, got " + std::to_string(p.smoother_sweeps));
   if (!(p.prolongator_damping > 0 && p.prolongator_damping <= 2))
-    fail("prolongator_damping", "must be in (0, 2], got " + std::to_string(p.prolongator_damping));
+    fail("prolongator_damping", "must be in (0, 2], got " + num(p.prolongator_damping));
   if (p.spectral_radius_iterations < 1)
     fail("spectral_radius_iterations", "must be at least 1, got " + std::to_string(p.spectral_radius_iterations));
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::remesh {
 
@@ -19,7 +20,7 @@ std::optional<Eigen::Vector3d> PlaneObstacle::nearest_point(const Eigen::Vector3
 }
 
 SphereObstacle::SphereObstacle(const Eigen::Vector3d& centre, double radius) : centre_(centre), radius_(radius) {
-  if (!(radius > 0)) throw Error("sphere obstacle: radius must be positive (got " + std::to_string(radius) + ")");
+  if (!(radius > 0)) throw Error("sphere obstacle: radius must be positive (got " + num(radius) + ")");
 }
 
 std::optional<Eigen::Vector3d> SphereObstacle::nearest_point(const Eigen::Vector3d& x, double max_distance) const {

@@ -201,11 +201,15 @@ OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
   const Mesh& m = mesh_.mesh();
   if (m.is_removed(h)) return OpStatus::Removed;
   const VertexId v0 = m.source(h), v1 = m.target(h);
+  // Kept: a handle's vertex, or a corner of the reference boundary (core::make_reference marks
+  // them), whatever its neighbours are now.
   if (mesh_.kept(v0)) return OpStatus::Pinned;
   if (on_boundary(m, v0)) {
     if (!m.is_border(m.edge(h))) return OpStatus::BoundaryVertex;
     // v0 may go only where the boundary is straight: its two boundary neighbours and v0
-    // collinear (exact), so the boundary polyline keeps its shape.
+    // collinear (exact), so the boundary polyline keeps its shape. This alone does not protect
+    // a corner of the reference: split midpoints are rounded, and can be exactly collinear with a
+    // vertex whose original neighbours were not (the flag above does).
     HalfedgeId b = m.is_border(h) ? h : m.opposite(h);  // border halfedge along the edge
     VertexId p = m.source(b) == v0 ? m.source(m.prev(b)) : m.target(m.next(b));
     if (CGAL::orientation(mesh_.u(p), mesh_.u(v0), mesh_.u(v1)) != CGAL::COLLINEAR)

@@ -7,6 +7,9 @@
 #include <tuple>
 #include <vector>
 
+#include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
+#include "loom/remesh/face_estimate.hpp"
 #include "loom/remesh/operations.hpp"
 
 namespace loom::remesh {
@@ -25,11 +28,25 @@ std::pair<std::uint32_t, std::uint32_t> edge_key(const Mesh& m, EdgeId e) {
   return {std::min(a, b), std::max(a, b)};
 }
 
-// Flips in rounds of independent edges (no two share a face) among the edges of `active`
-// faces, until none wants to flip or the round cap is reached. Returns the number of flips.
-long flip_edges(MeshOperations& ops, std::vector<FaceId> active) {
+// True when an edge of the `active` faces wants to flip.
+bool any_flip_wanted(MeshOperations& ops, const std::vector<FaceId>& active) {
   Mesh& m = ops.mesh().mesh();
-  const long cap = static_cast<long>(ops.params().flip_round_factor * m.number_of_vertices()) + 1;
+  for (FaceId f : active) {
+    if (m.is_removed(f)) continue;
+    for (HalfedgeId h : CGAL::halfedges_around_face(m.halfedge(f), m))
+      if (ops.should_flip(m.edge(h)) && ops.can_flip(m.edge(h)) == OpStatus::Done) return true;
+  }
+  return false;
+}
+
+// Flips in rounds of independent edges (no two share a face) among the edges of `active`
+// faces, until none wants to flip. Returns the number of flips. When edges still want to flip
+// after flip_round_factor x #vertices rounds (flips that cycle), the loop stops there with a
+// valid mesh and counts the hit in `caps` (RemeshStats::flip_caps).
+long flip_edges(MeshOperations& ops, std::vector<FaceId> active, long& caps) {
+  Mesh& m = ops.mesh().mesh();
+  const double factor = ops.params().flip_round_factor;
+  const long cap = static_cast<long>(std::min(factor * m.number_of_vertices(), 1e15)) + 1;
   long flips = 0;
   std::vector<char> used;
   for (long round = 0; round < cap && !active.empty(); ++round) {
@@ -59,6 +76,7 @@ long flip_edges(MeshOperations& ops, std::vector<FaceId> active) {
     next.erase(std::unique(next.begin(), next.end()), next.end());
     active.swap(next);
   }
+  if (!active.empty() && any_flip_wanted(ops, active)) ++caps;
   return flips;
 }
 
@@ -70,15 +88,20 @@ std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
   return fs;
 }
 
-RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer) {
+RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer,
+                       const FaceEstimate& estimate) {
+  check_face_budget(estimate, params.max_faces);  // before anything is allocated
   MeshOperations ops(cm, params, std::move(transfer));
   Mesh& m = cm.mesh();
   RemeshStats st;
+  st.estimated_faces = estimate.faces;
   {
     std::vector<FaceId> all(m.faces().begin(), m.faces().end());
-    st.flips += flip_edges(ops, all);  // METHOD.md §3 step 2
+    st.flips += flip_edges(ops, all, st.flip_caps);  // METHOD.md §3 step 2
   }
-  // Split loop: invalid edges by decreasing size, ties by vertex indices (§3 step 3).
+  // Split loop: invalid edges by decreasing size, ties by vertex indices (§3 step 3). The mesh
+  // may not grow past max_faces (the estimate said it would not; a field it undersampled can).
+  const std::size_t face_limit = std::max<std::size_t>(params.max_faces, m.number_of_faces());
   for (; st.split_rounds < params.split_rounds_max; ++st.split_rounds) {
     std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> invalid;
     for (EdgeId e : m.edges()) {
@@ -99,11 +122,20 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       SplitResult r = ops.split(m.edge(h));
       if (r.status != OpStatus::Done) continue;
       ++st.splits;
-      st.flips += flip_edges(ops, faces_around(m, r.vertex));
+      st.flips += flip_edges(ops, faces_around(m, r.vertex), st.flip_caps);
+      if (m.number_of_faces() > face_limit)
+        throw RemeshError("split loop: the mesh grew to " + std::to_string(m.number_of_faces()) +
+                          " triangles in round " + std::to_string(st.split_rounds + 1) + ", past the limit of " +
+                          std::to_string(params.max_faces) + " (the estimate was " +
+                          core::approx_count(st.estimated_faces) + "); raise remesh.max_faces (loom remesh --max-faces N)");
     }
   }
-  if (!st.split_converged)
+  if (!st.split_converged) {
     for (EdgeId e : m.edges()) st.invalid_edges_left += ops.edge_size(m.halfedge(e)) > 1;
+    throw RemeshError("split loop did not finish: " + std::to_string(st.invalid_edges_left) +
+                      " edges are still longer than 1 in the metric after " + std::to_string(params.split_rounds_max) +
+                      " split rounds (" + std::to_string(st.splits) + " splits); raise remesh.split_rounds_max");
+  }
   // Collapse loop: scan faces, try each edge in either direction, take the first legal
   // collapse, flip locally (§3 step 4).
   for (; st.collapse_rounds < params.collapse_rounds_max; ++st.collapse_rounds) {
@@ -119,7 +151,7 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
           CollapseResult r = ops.collapse(g);
           if (r.status != OpStatus::Done) continue;
           ++st.collapses;
-          st.flips += flip_edges(ops, faces_around(m, r.survivor));
+          st.flips += flip_edges(ops, faces_around(m, r.survivor), st.flip_caps);
           done = any = true;
           break;
         }
@@ -129,6 +161,12 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       st.collapse_converged = true;
       break;
     }
+  }
+  if (!st.collapse_converged) {
+    // The loop hit collapse_rounds_max: the mesh is valid but may be finer than the field asks
+    // for. Count the collapses still legal (a dry pass) so the caller can report it.
+    for (HalfedgeId h : m.halfedges()) st.collapses_left += ops.can_collapse(h) == OpStatus::Done;
+    st.collapse_converged = st.collapses_left == 0;
   }
   // Research option: tangential relaxation of interior vertices toward the centroid of their
   // neighbours (an affine-invariant point, so also the metric-space centroid for a locally
@@ -149,7 +187,7 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
         if (ops.relocate(v, centroid / n) == OpStatus::Done) ++st.relocations;
       }
       std::vector<FaceId> all(m.faces().begin(), m.faces().end());
-      st.flips += flip_edges(ops, all);
+      st.flips += flip_edges(ops, all, st.flip_caps);
     }
   }
   cm.collect_garbage();
@@ -168,17 +206,18 @@ RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const Sizing
   compute_sizing(cm, params.sizing, ctx, &sizing);  // METHOD.md §3 step 1
   AttributeTransfer t;
   t.conserve_momentum = params.conserve_momentum;
-  RemeshStats st = run_remesh(cm, params, t);
+  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm));  // from the face tensors
   st.sizing = sizing;
   return st;
 }
 
 RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const MetricField& metric) {
+  const FaceEstimate estimate = estimate_faces(cm, metric);
   apply_metric(cm, metric);
   AttributeTransfer t;
   t.metric = metric;
   t.conserve_momentum = params.conserve_momentum;
-  return run_remesh(cm, params, t);
+  return run_remesh(cm, params, t, estimate);
 }
 
 }  // namespace loom::remesh

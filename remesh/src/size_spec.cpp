@@ -7,13 +7,14 @@
 #include <vector>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::remesh {
 
 namespace {
 
 void require_size(double h, const std::string& what) {
-  if (!(h > 0) || !std::isfinite(h)) throw Error("size spec: " + what + " must be a positive size in m (got " + std::to_string(h) + ")");
+  if (!(h > 0) || !std::isfinite(h)) throw Error("size spec: " + what + " must be a positive size in m (got " + num(h) + ")");
 }
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& spec) {
@@ -55,7 +56,7 @@ MetricField anisotropic_metric(double hx, double hy, double degrees) {
 MetricField graded_metric(double h0, double h1, double x0, double x1) {
   require_size(h0, "h0");
   require_size(h1, "h1");
-  if (!(x1 > x0)) throw Error("size spec: graded range needs x0 < x1 (got " + std::to_string(x0) + ", " + std::to_string(x1) + ")");
+  if (!(x1 > x0)) throw Error("size spec: graded range needs x0 < x1 (got " + num(x0) + ", " + num(x1) + ")");
   return [=](const Eigen::Vector2d& u) {
     double t = std::clamp((u.x() - x0) / (x1 - x0), 0.0, 1.0);
     double h = h0 + (h1 - h0) * t;

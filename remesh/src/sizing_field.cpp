@@ -87,7 +87,11 @@ std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& 
       HalfedgeId h = m.halfedge(f);  // target vs[0]; next targets vs[1], then vs[2]
       for (int k = 0; k < 3; ++k) {
         HalfedgeId g = h;
-        while (!(m.source(g) == vs[(k + 1) % 3] && m.target(g) == vs[(k + 2) % 3])) g = m.next(g);
+        int steps = 0;  // a triangle has 3 halfedges: the search is bounded by them
+        for (; steps < 3 && !(m.source(g) == vs[(k + 1) % 3] && m.target(g) == vs[(k + 2) % 3]); ++steps) g = m.next(g);
+        if (steps == 3)
+          throw RemeshError("sizing field: face " + std::to_string(f.idx()) +
+                            " has no halfedge for its edge " + std::to_string(k) + " (not a triangle)");
         theta[k] = dihedral_angle(cm, g);
       }
       c.curvature_dihedral = curvature_dihedral_tensor(t, theta, p.refine_angle);

@@ -4,6 +4,7 @@
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <cmath>
+#include <set>
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/invariants.hpp"
@@ -146,8 +147,13 @@ TEST(Invariants, ExactOrientationCatchesTinyInversion) {
 
 TEST(Invariants, NamesReferenceViolations) {
   ClothMesh m = sheet();
-  VertexId corner = *m.mesh().vertices().begin();  // u = (0, 0)
-  m.set_pinned(corner, true);
+  // A pinned interior vertex (make_reference marks the sheet's corners preserved, so unpinning
+  // one of those would leave it kept).
+  VertexId pin;
+  for (VertexId v : m.mesh().vertices())
+    if (!m.mesh().is_border(v, true)) pin = v;
+  ASSERT_NE(pin, Mesh::null_vertex());
+  m.set_pinned(pin, true);
   InvariantReference ref = make_reference(m);
   ASSERT_TRUE(check_invariants(m, &ref).ok());
 
@@ -159,7 +165,7 @@ TEST(Invariants, NamesReferenceViolations) {
   EXPECT_TRUE(has_kind(r, "material_area")) << format_violations(r.violations);
 
   ClothMesh unpinned = m;
-  unpinned.set_pinned(corner, false);
+  unpinned.set_pinned(pin, false);
   r = check_invariants(unpinned, &ref);
   ASSERT_TRUE(has_kind(r, "pinned_vertex_missing")) << format_violations(r.violations);
 
@@ -170,6 +176,40 @@ TEST(Invariants, NamesReferenceViolations) {
   r = check_invariants(moved, &ref);
   EXPECT_TRUE(has_kind(r, "boundary_moved")) << format_violations(r.violations);
   EXPECT_TRUE(has_kind(r, "material_area")) << format_violations(r.violations);
+}
+
+// make_reference marks exactly its corners preserved (the operations never remove a preserved
+// vertex), on the outer boundary and around holes, and leaves the other vertices' flags alone.
+TEST(Invariants, ReferenceMarksItsBoundaryCornersPreserved) {
+  SheetSpec s;
+  s.nx = s.ny = 11;
+  s.holes.push_back({Eigen::Vector2d(0.3, 0.3), Eigen::Vector2d(0.6, 0.6)});
+  ClothMesh m = build_cloth_mesh(make_sheet(s));
+  VertexId handle;
+  for (VertexId v : m.mesh().vertices())
+    if (!m.mesh().is_border(v, true)) handle = v;
+  m.set_preserved(handle, true);
+  const InvariantReference ref = make_reference(m);
+  ASSERT_GT(ref.boundary_corners.size(), 4u);  // the sheet's four and the hole's
+  std::set<std::pair<double, double>> corners;
+  for (const auto& c : ref.boundary_corners) corners.insert({c.x(), c.y()});
+  EXPECT_EQ(corners.size(), ref.boundary_corners.size());
+  EXPECT_TRUE(corners.count({6.0 / 11, 6.0 / 11})) << "the hole corner that is a corner only by rounding";
+  std::size_t marked = 0;
+  for (VertexId v : m.mesh().vertices()) {
+    const bool corner = m.mesh().is_border(v, true) && corners.count({m.u(v).x(), m.u(v).y()});
+    EXPECT_EQ(m.preserved(v), corner || v == handle) << "vertex " << v.idx();
+    marked += corner;
+  }
+  EXPECT_EQ(marked, corners.size());
+  EXPECT_EQ(ref.pinned_u.size(), 1u) << "pinned_u lists the vertices kept before the marking";
+  EXPECT_TRUE(check_invariants(m, &ref).ok());
+  // A caller that cleared the flags (a released handle on a corner) gets the corners marked again.
+  for (VertexId v : m.mesh().vertices()) m.set_preserved(v, false);
+  EXPECT_EQ(mark_reference_corners(m, ref), static_cast<long>(corners.size()));
+  for (VertexId v : m.mesh().vertices())
+    EXPECT_EQ(m.preserved(v), corners.count({m.u(v).x(), m.u(v).y()}) > 0) << "vertex " << v.idx();
+  EXPECT_EQ(mark_reference_corners(m, ref), 0);
 }
 
 TEST(Invariants, NamesBoundaryLoopChangeAndMissingCorner) {

@@ -36,6 +36,12 @@ std::string scene_text(const std::string& extra, const std::string& cloth_extra 
          cloth_extra + "}]" + (extra.empty() ? "" : ",\n" + extra) + "}\n";
 }
 
+// The minimal scene with one piece of its text removed (a repeated key would be refused).
+std::string without(const std::string& piece) {
+  std::string t = scene_text("");
+  return t.erase(t.find(piece), piece.size());
+}
+
 ArcsimImport import_text(const std::string& root, const std::string& text, bool ignore = false) {
   const std::string path = loom::test::write_text(root + "/conf", "scene.json", text);
   ArcsimImportOptions opt;
@@ -220,7 +226,7 @@ TEST(ArcsimImport, MalformedInputGivesItsKeyPath) {
       {scene_text(R"("handles": [{"nodes": [0], "cloth": 2}])"), "handles[0].cloth: cloth 2 does not exist"},
       {scene_text(R"("obstacles": [{"mesh": "meshes/sphere.obj", "start_time": 1}])"),
        "obstacles[0].start_time: obstacles that appear during the run"},
-      {scene_text("", R"(, "remeshing": {"size": [0.05, 0.3]})"), "refine_compression: missing"},
+      {without("\"refine_compression\": 0.01, "), "refine_compression: missing"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(root, c.text);

@@ -14,8 +14,9 @@ using namespace loom::experiments;
 
 namespace {
 Scene scene_with_box(const std::string& dir, const std::string& motion) {
-  test::write_text(dir, "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  std::string scene = R"({"cloths": [{"sheet": {}}], "obstacles": [{"mesh": "tri.obj",
+  // a closed, outward-facing tetrahedron (obstacles must be closed)
+  test::write_text(dir, "tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  std::string scene = R"({"cloths": [{"sheet": {}}], "obstacles": [{"mesh": "tet.obj",
       "transform": {"translate": [0, 0, 1], "scale": 2}, "motion": )" + motion + "}]}";
   return load_scene(test::write_text(dir, "scene.json", scene));
 }
@@ -58,8 +59,8 @@ TEST(Obstacles, FramesAreWrittenAndReadable) {
   core::ObjReadOptions opt;
   opt.material = false;
   auto soup = core::read_obj_soup(dir + "/frames/obstacle_0_00007.obj", opt);
-  EXPECT_EQ(soup.x.size(), 3u);
-  EXPECT_EQ(soup.tris.size(), 1u);
+  EXPECT_EQ(soup.x.size(), 4u);
+  EXPECT_EQ(soup.tris.size(), 4u);
 }
 
 TEST(Obstacles, MalformedMeshNamesFileAndLine) {
@@ -71,5 +72,34 @@ TEST(Obstacles, MalformedMeshNamesFileAndLine) {
     FAIL();
   } catch (const ParseError& e) {
     EXPECT_EQ(e.line(), 3);
+  }
+}
+
+TEST(Obstacles, OpenOrNonManifoldMeshesAreRefusedNamingTheEdge) {
+  std::string dir = test::temp_dir();
+  test::write_text(dir, "open.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n");
+  Scene s = load_scene(test::write_text(dir, "scene.json", R"({"cloths": [{"sheet": {}}], "obstacles": [{"mesh": "open.obj"}]})"));
+  try {
+    Obstacles obs(s);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(e.key_path(), "obstacles[0].mesh");
+    EXPECT_NE(m.find("open.obj"), std::string::npos) << m;
+    EXPECT_NE(m.find("the obstacle is open: edge 1-2"), std::string::npos) << m;
+    EXPECT_NE(m.find("open.obj:2"), std::string::npos) << m;  // the vertex's line
+    EXPECT_NE(m.find("3 boundary edges in all"), std::string::npos) << m;
+  }
+  // a fin: a third face on one edge of the tetrahedron
+  test::write_text(dir, "fin.obj",
+                   "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 2 3 5\n");
+  s = load_scene(test::write_text(dir, "scene2.json", R"({"cloths": [{"sheet": {}}], "obstacles": [{"mesh": "fin.obj"}]})"));
+  try {
+    Obstacles obs(s);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not a manifold surface: edge 1-2"), std::string::npos) << m;
+    EXPECT_NE(m.find("shared by 3 faces"), std::string::npos) << m;
   }
 }

@@ -85,11 +85,37 @@ TEST(RemeshCli, BadInputsAreClearErrors) {
   EXPECT_NE(r.out.find("expected an integer"), std::string::npos) << r.out;
 }
 
+TEST(RemeshCli, FuzzBadOptionsAreClearErrors) {
+  std::string dir = loom::test::temp_dir();
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"--ops -1", "--ops must be non-negative (got -1)"},
+      {"--ops abc", "--ops: expected an integer, got 'abc'"},
+      {"--ops 10 --seed -4", "--seed must be non-negative (got -4)"},
+      {"--mesh torus --ops 10", "unknown mesh 'torus' (known: sheet, hole, holes, two-components, or an OBJ file)"},
+      {"--mesh " + dir + "/missing.obj --ops 10", dir + "/missing.obj"},
+      {"--faces 0 --ops 10", "--faces must be positive (got 0)"},
+      {"--faces lots", "--faces: expected an integer, got 'lots'"},
+      {"--check-every -1 --ops 10", "--check-every must be non-negative (got -1)"},
+      {"--mesh " + make_sheet(dir, 2) + " --faces 500 --ops 10", "--faces applies to the named meshes only"},
+      {"--ops 10 extra", "unexpected argument 'extra'"},
+      {"--opps 10", "unknown option '--opps'"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_loom("fuzz " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("ok:"), std::string::npos) << c.args << "\n" << r.out;
+  }
+}
+
 TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
   std::uint64_t seed = loom::test::test_seed(9);
   std::cout << "seed " << seed << "\n";
   for (const char* mesh : {"sheet", "holes", "two-components"}) {
-    auto r = run_loom(std::string("fuzz --mesh ") + mesh + " --ops 2000 --seed " + std::to_string(seed));
+    auto r = run_loom(std::string("fuzz --mesh ") + mesh + " --ops 2000 --json --seed " + std::to_string(seed));
     ASSERT_EQ(r.exit_code, 0) << r.out;
     auto j = parse_json(r.out);
     EXPECT_TRUE(j["ok"].get<bool>());
@@ -97,7 +123,30 @@ TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
     EXPECT_EQ(j["boundary_loops"][0], j["boundary_loops"][1]);
     EXPECT_NEAR(j["material_area"][0].get<double>(), j["material_area"][1].get<double>(), 1e-12);
     EXPECT_GT(j["collapses"].get<long>(), 50) << mesh;
+    EXPECT_GE(j["face_counts"]["initial"].get<long>(), 10000) << mesh;
+    // Per kind: performed and refused, adding up to the attempts.
+    long performed = 0, refused = 0;
+    for (const char* kind : {"split", "flip", "collapse"}) {
+      performed += j["by_kind"][kind]["performed"].get<long>();
+      refused += j["by_kind"][kind]["refused"].get<long>();
+      long why = 0;
+      for (const auto& [_, n] : j["by_kind"][kind]["refused_by"].items()) why += n.get<long>();
+      EXPECT_EQ(why, j["by_kind"][kind]["refused"].get<long>()) << mesh << " " << kind;
+    }
+    EXPECT_EQ(performed, j["performed"].get<long>());
+    EXPECT_EQ(refused, j["refused"].get<long>());
+    EXPECT_EQ(performed + refused, 2000);
+    EXPECT_GE(performed, 1000) << mesh;
+    EXPECT_EQ(j["checks"]["local"].get<long>(), performed);
+    EXPECT_EQ(j["checks"]["unchanged"].get<long>(), refused);
   }
+  // The text summary names the counts per kind and what was checked.
+  auto text = run_loom("fuzz --faces 500 --ops 300 --check-every 100");
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  for (const char* part : {"ok: mesh hole, seed 1, 300 operations attempted", "  split: ", "  flip: ", "  collapse: ",
+                           "touched-star checks", "refused operations compared unchanged",
+                           "whole-mesh invariant checks (every 100 operations and at the end)"})
+    EXPECT_NE(text.out.find(part), std::string::npos) << part << "\n" << text.out;
   // A mesh file works too.
   std::string dir = loom::test::temp_dir();
   auto r = run_loom("fuzz --mesh " + make_sheet(dir, 4) + " --ops 500 --seed 2");

@@ -52,9 +52,10 @@ void expect_failed_run(const std::string& scene_text, const std::vector<std::str
 }  // namespace
 
 TEST(RunFailure, NonFiniteSizingFieldIsAnErrorWithFace) {
-  // World positions near 1e160 m: the compression tensor's FᵀF overflows at start-up remeshing.
+  // World positions near 1e154 m: the sizing tensors overflow at start-up remeshing, though the
+  // faces' areas (0.25 scale^2) still fit a double (larger ones are refused when the mesh is read).
   expect_failed_run(R"({
-    "cloths": [{"sheet": {"nx": 2, "ny": 2}, "transform": {"scale": 1e160}}],
+    "cloths": [{"sheet": {"nx": 2, "ny": 2}, "transform": {"scale": 2e154}}],
     "collision": {"enabled": false}, "end_frame": 2
   })", {"start-up remeshing failed", "sizing field", "not finite", "face "});
 }

@@ -50,14 +50,16 @@ TEST(CholmodSolver, SolvesSpdSystemsAndRefactorsWithTheSameAnalysis) {
     // same pattern, new values: only the numeric factorisation is redone
     for (Eigen::Index k = 0; k < A.nonZeros(); ++k) A.valuePtr()[k] *= 1.0 + 0.1 * round;
     ASSERT_EQ(solver.factorize(A), -1);
-    const Eigen::VectorXd b = Eigen::VectorXd::Random(300);
+    const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, 300);
     const Eigen::VectorXd x = solver.solve(b);
     EXPECT_LT((A * x - b).norm(), 1e-12 * b.norm()) << "round " << round;
   }
 }
 
 TEST(CholmodSolver, NamesTheRowWhereTheMatrixIsNotPositiveDefinite) {
-  std::mt19937_64 rng(7);
+  const auto seed = loom::test::test_seed(7);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   Eigen::SparseMatrix<double> A = random_spd(50, rng, 1.0);
   A.coeffRef(17, 17) = -1e3;  // one very negative pivot
   CholmodSolver solver;

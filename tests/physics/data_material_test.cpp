@@ -610,7 +610,9 @@ TEST(DataMaterialEnergy, FrozenForceIsArcsimsForce) {
   // §8.3: f = -A [k0 G00 ∇G00 + k2 G11 ∇G11 + k1 (G00 ∇G11 + G11 ∇G00) + 2 k3 G01 ∇G01], K = K(G):
   // the gradient of the energy with K held at its value here
   const DataMaterial& m = synthetic();
-  std::mt19937_64 rng(9);
+  const auto seed = loom::test::test_seed(9);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   for (int trial = 0; trial < 10; ++trial) {
     const Tri t = triangle_with_strain(random_strain(rng), random_rotation(rng));
     const Eigen::Vector3d G0 = data_stretching::green_strain(t.x, t.beta);
@@ -672,7 +674,9 @@ TEST(DataMaterialAssembly, ConstantTableAssemblesLikeTheAnalyticMaterial) {
   analytic.density = 0.15, analytic.k0 = 5000, analytic.k1 = 1000, analytic.k2 = 4000, analytic.k3 = 1500;
   analytic.bending = 5e-5;
   State sd = loom::test::sheet_state(4, 3, 0.5, 0.4, data), sa = loom::test::sheet_state(4, 3, 0.5, 0.4, analytic);
-  std::mt19937_64 rng(5);
+  const auto seed = loom::test::test_seed(5);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   loom::test::jiggle(sd, rng, 0.03);
   sa.x = sd.x;
   EXPECT_LT(rel_error(sd.mass, sa.mass), 1e-15);
@@ -697,7 +701,9 @@ TEST(DataMaterialAssembly, MassesUseTheEffectiveDensityAndForcesTheTable) {
   load_material_data(mat, kDir);
   State s = loom::test::sheet_state(3, 3, 0.3, 0.3, mat);
   EXPECT_NEAR(s.mass.sum(), 0.2 * 0.5 * 2 * 0.09, 1e-15);  // ρ_A density_mult thicken × area
-  std::mt19937_64 rng(8);
+  const auto seed = loom::test::test_seed(8);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   loom::test::jiggle(s, rng, 0.01);
   AssemblyOptions opt;
   opt.terms = EnergyTerms{true, false, false, false, false};

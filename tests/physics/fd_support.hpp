@@ -6,6 +6,8 @@
 #include <functional>
 #include <random>
 
+#include "test_support.hpp"
+
 namespace loom::test {
 
 // Central differences of a scalar function.
@@ -67,7 +69,7 @@ inline std::vector<TriangleCase> triangle_cases(std::mt19937_64& rng, int per_ki
     // a random rotation of the flat triangle into 3-D
     Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
     {
-      Eigen::Matrix3d Q = Eigen::Matrix3d::Random();
+      Eigen::Matrix3d Q = random_matrix<Eigen::Matrix3d>(rng);
       Eigen::HouseholderQR<Eigen::Matrix3d> qr(Q);
       R = qr.householderQ();
     }

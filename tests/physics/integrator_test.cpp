@@ -204,7 +204,9 @@ TEST(Integrator, StrainLimitedStepEndsWithinTheLimits) {
 TEST(Integrator, NestedDissectionAndAmdOrderingsGiveTheSameStep) {
   State a = loom::test::sheet_state(9, 7, 1.0, 0.8, soft_material());
   a.pinned[0] = 1;
-  std::mt19937_64 rng(loom::test::test_seed(8));
+  const auto seed = loom::test::test_seed(8);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   loom::test::jiggle(a, rng, 0.03);
   State b = a;
   IntegratorParams amd;

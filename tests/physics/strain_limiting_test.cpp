@@ -62,7 +62,7 @@ TEST(PrincipalStretch, GradientWithNearlyEqualSingularValues) {
     // a rotated, uniformly scaled copy of the rest triangle with a tiny anisotropy: d1 - d0 ~ 1e-4
     Eigen::Vector2d u0(U(rng), U(rng)), u1 = u0 + Eigen::Vector2d(1, 0.1 * U(rng)),
         u2 = u0 + Eigen::Vector2d(0.1 * U(rng), 1);
-    Eigen::Matrix3d R(Eigen::HouseholderQR<Eigen::Matrix3d>(Eigen::Matrix3d::Random()).householderQ());
+    Eigen::Matrix3d R(Eigen::HouseholderQR<Eigen::Matrix3d>(loom::test::random_matrix<Eigen::Matrix3d>(rng)).householderQ());
     const double s = 1.0 + 0.1 * U(rng), gap = 1e-4;
     Eigen::Matrix<double, 9, 1> x;
     const Eigen::Vector2d us[3] = {u0, u1, u2};

@@ -3,6 +3,8 @@
 
 #include <CGAL/boost/graph/Euler_operations.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
 
 #include "loom/core/cloth_mesh.hpp"
@@ -235,6 +237,41 @@ TEST(Collapse, RefusalsLeaveTheMeshUnchanged) {
   EXPECT_EQ(ops.can_collapse(m.mesh().halfedge(q, p)), OpStatus::EdgeTooLong);
   EXPECT_EQ(m.num_vertices(), V);
   EXPECT_TRUE(core::check_invariants(m).ok());
+}
+
+// A corner of the reference stays, whatever its neighbours become. The bottom boundary
+// a = (0, 0), v = (0.5, 0), c = (1, 2^-1074) turns at v by the smallest double, so v is a
+// reference corner; the split of v-c rounds the midpoint to (0.75, 0), exactly collinear with a
+// and v, and the collinearity test alone would then let v collapse into a.
+TEST(Collapse, AReferenceCornerIsKeptWhenItsNeighboursBecomeCollinear) {
+  core::TriangleSoup s;
+  s.u = {{0, 0}, {0.5, 0}, {1, std::numeric_limits<double>::denorm_min()}, {0.5, 1}};
+  for (auto& u : s.u) s.x.emplace_back(u.x(), u.y(), 0);
+  s.tris = {{0, 1, 3}, {1, 2, 3}};
+  ClothMesh m = core::build_cloth_mesh(s);
+  const VertexId a = vertex_at(m, 0, 0), v = vertex_at(m, 0.5, 0), t = vertex_at(m, 0.5, 1);
+  const VertexId c = vertex_at(m, 1, std::numeric_limits<double>::denorm_min());
+  const core::InvariantReference ref = core::make_reference(m);
+  ASSERT_EQ(std::count(ref.boundary_corners.begin(), ref.boundary_corners.end(), Eigen::Vector2d(0.5, 0)), 1);
+  EXPECT_TRUE(m.preserved(v)) << "make_reference marks its corners";
+  for (VertexId k : {a, c, t}) EXPECT_TRUE(m.preserved(k));
+
+  MeshOperations ops(m, RemeshParams{});
+  SplitResult sr = ops.split(m.mesh().edge(m.mesh().halfedge(v, c)));
+  ASSERT_EQ(sr.status, OpStatus::Done);
+  ASSERT_EQ(m.u(sr.vertex), core::Point2(0.75, 0));
+  EXPECT_FALSE(m.preserved(sr.vertex));
+  ASSERT_EQ(CGAL::orientation(m.u(a), m.u(v), m.u(sr.vertex)), CGAL::COLLINEAR);
+  for (HalfedgeId h : {m.mesh().halfedge(v, a), m.mesh().halfedge(v, sr.vertex)}) {
+    EXPECT_EQ(ops.can_collapse(h), OpStatus::Pinned);
+    EXPECT_EQ(ops.collapse(h).status, OpStatus::Pinned);
+  }
+  // Without the flag, the operations' collinearity test would allow it.
+  ClothMesh bare = m;
+  bare.set_preserved(v, false);
+  EXPECT_EQ(MeshOperations(bare, RemeshParams{}).can_collapse(bare.mesh().halfedge(v, a)), OpStatus::Done);
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
 }
 
 TEST(Collapse, AspectFloorIsTheParameter) {

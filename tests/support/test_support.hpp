@@ -1,7 +1,9 @@
 #pragma once
-// Helpers for Loom's tests: the loom program, temporary folders, the source tree, seeds.
+// Helpers for Loom's tests: the loom program, temporary folders, the source tree, seeds and
+// seeded random draws.
 #include <Eigen/Core>
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,22 @@ std::string read_file(const std::string& path);
 // The world positions of an OBJ file's `v` lines, in order.
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path);
 // Seed for randomized tests: LOOM_SEED from the environment, else `fallback`. Tests print it.
+// Every random draw of a test comes from a std::mt19937_64 seeded with it (never std::rand or
+// Eigen's Random(), which use the global std::rand state the printed seed does not reproduce).
 std::uint64_t test_seed(std::uint64_t fallback);
+
+// An Eigen matrix or vector with every coefficient drawn uniformly from [lo, hi) by `rng`,
+// column by column (the replacement for Eigen's Random()). Fixed sizes take the defaults:
+// random_matrix<Eigen::Matrix3d>(rng); dynamic ones their size: random_matrix<Eigen::VectorXd>(rng, n).
+template <class M>
+M random_matrix(std::mt19937_64& rng, Eigen::Index rows = M::RowsAtCompileTime,
+                Eigen::Index cols = M::ColsAtCompileTime, double lo = -1.0, double hi = 1.0) {
+  std::uniform_real_distribution<double> d(lo, hi);
+  M out;
+  out.resize(rows, cols);
+  for (Eigen::Index j = 0; j < out.cols(); ++j)
+    for (Eigen::Index i = 0; i < out.rows(); ++i) out(i, j) = d(rng);
+  return out;
+}
 
 }  // namespace loom::test

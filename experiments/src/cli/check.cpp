@@ -1,4 +1,5 @@
 // loom check MESH.obj [--json]: the invariant checker on a mesh file.
+#include <cmath>
 #include <ostream>
 
 #include "loom/core/cloth_mesh.hpp"
@@ -17,6 +18,9 @@ int cmd_check(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const bool as_json = args.has("json");
   core::ObjReadOptions opt;
   opt.uv_scale = args.get_double("uv-scale", 1.0);
+  if (!(opt.uv_scale > 0) || !std::isfinite(opt.uv_scale))
+    throw Error("--uv-scale: expected a positive, finite scale (material metres per vt unit), got '" +
+                args.get("uv-scale") + "'");
 
   auto report = [&](bool ok, const std::vector<core::Violation>& vs, const core::json& stats) {
     if (as_json) {

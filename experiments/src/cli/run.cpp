@@ -1,10 +1,18 @@
-// loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet]: the adaptive simulation loop.
+// loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume]
+// [--checkpoint-every K]: the adaptive simulation loop, checkpointed and resumable; SIGINT and
+// SIGTERM stop it at the end of the current frame.
 #include <sys/resource.h>
 
 #include <chrono>
+#include <csignal>
+#include <limits>
+#include <fstream>
+#include <optional>
 #include <ostream>
+#include <sstream>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 #include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/progress.hpp"
@@ -30,15 +38,69 @@ core::json process_usage(std::chrono::steady_clock::time_point start) {
           {"cpu_utilisation", wall > 0 ? cpu / wall : 0.0},
           {"process_wall_s", wall}};
 }
+// The signal that asked the run to stop (0: none). The first SIGINT or SIGTERM lets the current
+// frame finish and the run stop cleanly; the handler then resets itself, so a second one ends the
+// process at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Installs the handlers for the duration of one `loom run` and restores the previous ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// What a checkpoint must match to be resumed: the resolved scene without its end frame (a
+// resumed run may go further than the first one) and the options that change results.
+std::string run_context(const Scene& scene, bool uniform) {
+  core::json j = scene_to_json(scene);
+  j.erase("end_frame");
+  j["uniform"] = uniform;
+  return j.dump();
+}
+
+std::string read_binary(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot read " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   const auto started = std::chrono::steady_clock::now();
   Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}, {"format", true},
-                   {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}});
+                   {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}, {"overwrite", false},
+                   {"resume", false}, {"checkpoint-every", true}});
   if (args.positional().size() != 1 || !args.has("out"))
-    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--format arcsim|loom] "
-                "[--ignore-unsupported]");
+    throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
+                "[--checkpoint-every K] [--format arcsim|loom] [--ignore-unsupported]");
+  if (args.has("overwrite") && args.has("resume"))
+    throw Error("--overwrite and --resume exclude each other: --overwrite clears DIR and starts again, --resume "
+                "continues the run in DIR");
+  const long checkpoint_every = args.get_int("checkpoint-every", 1);
+  if (checkpoint_every < 0)
+    throw Error("--checkpoint-every: expected a frame interval >= 0 (0: only when stopped by a signal), got " +
+                std::to_string(checkpoint_every));
   ArcsimImport imp;
   bool arcsim = false;
   Scene scene = load_any_scene(args.positional()[0], scene_format(args), arcsim_options(args), &imp, &arcsim);
@@ -48,14 +110,23 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   }
   const long frames = args.get_int("frames", scene.end_frame);
   if (frames < 0) throw Error("--frames: expected a non-negative frame count, got " + std::to_string(frames));
+  if (frames > std::numeric_limits<int>::max())
+    throw Error("--frames: " + std::to_string(frames) + " exceeds the largest frame count, " +
+                std::to_string(std::numeric_limits<int>::max()));
   scene.end_frame = static_cast<int>(frames);
   const bool uniform = args.has("uniform");
 
+  // Everything that can refuse the scene runs before the output folder is touched.
   Simulation sim(scene);
   CollisionStage collisions(sim.scene());
   RemeshStage remeshing(sim.scene(), collisions.obstacles(), uniform);
   collisions.attach(sim);
-  RunOutput output(args.get("out"), scene);
+  const std::string out_dir = args.get("out");
+  const std::string checkpoint = prepare_run_dir(
+      out_dir, args.has("resume") ? RunDirPolicy::resume : args.has("overwrite") ? RunDirPolicy::overwrite : RunDirPolicy::fresh);
+  const std::string context = run_context(scene, uniform);
+  std::optional<RunOutput> output;
+  if (checkpoint.empty()) output.emplace(out_dir, scene);
   const bool quiet = args.has("quiet");
   ProgressReporter progress(out, scene.end_frame, "loom run", quiet ? ProgressMode::Plain : ProgressMode::Auto);
   // Every failure from here on (the solver, remeshing, separation, a non-finite value, output)
@@ -63,21 +134,41 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   auto fail = [&](const std::string& what, const std::exception& e) {
     if (!quiet) progress.finish();
     const std::string message = what + ": " + e.what();
+    if (!output) {  // resuming, before the folder was taken over: leave it as it was
+      err << "loom run: " << message << "\n";
+      return 1;
+    }
     try {
-      output.write_failure(sim, message);
-      write_run_summary(output.dir(), message, process_usage(started));
+      output->write_failure(sim, message);
+      write_run_summary(output->dir(), message, process_usage(started));
     } catch (const std::exception& again) {
       err << "loom run: could not write the failure files: " << again.what() << "\n";
     }
     err << "loom run: " << message << "\n"
-        << "loom run: last good state written to " << output.dir() << "/last_good.obj (frames up to "
-        << sim.frame() << " are in " << output.dir() << "/frames)\n";
+        << "loom run: last good state written to " << output->dir() << "/last_good.obj (frames up to "
+        << sim.frame() << " are in " << output->dir() << "/frames)\n";
     return 1;
   };
+  StopSignals stop_signals;
   try {
     remeshing.initialise(sim);
   } catch (const std::exception& e) {
     return fail("start-up remeshing failed", e);
+  }
+  if (!checkpoint.empty()) {
+    try {
+      std::istringstream in(read_binary(checkpoint));
+      sim.read_checkpoint(in, context, checkpoint);
+    } catch (const std::exception& e) {
+      return fail("cannot resume from " + checkpoint, e);
+    }
+    if (sim.frame() > scene.end_frame)
+      throw Error("--resume: the checkpoint in " + out_dir + " is at frame " + std::to_string(sim.frame()) +
+                  ", beyond the last frame asked for (" + std::to_string(scene.end_frame) + "); give --frames " +
+                  std::to_string(sim.frame()) + " or more");
+    output.emplace(out_dir, scene, sim.frame());
+    out << "loom run: resuming " << out_dir << " from frame " << sim.frame() << " (time " << num(sim.time())
+        << " s)\n";
   }
   sim.set_frame_hook([&](Simulation& s, int) {
     using Clock = std::chrono::steady_clock;
@@ -89,40 +180,56 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     remeshing.measure(s);
     s.add_hook_seconds("measurement", std::chrono::duration<double>(Clock::now() - t0).count());
   });
-  try {
-    FrameTelemetry first = sim.snapshot();
-    collisions.count_penetrations(sim, 0.0);
-    first.extra = sim.telemetry_extra();
-    output.write_frame(sim, first);
-    collisions.obstacles().write_frame(output.dir(), 0, 0.0);
-  } catch (const std::exception& e) {
-    return fail("writing frame 0 failed", e);
+  if (checkpoint.empty()) {
+    try {
+      FrameTelemetry first = sim.snapshot();
+      collisions.count_penetrations(sim, 0.0);
+      first.extra = sim.telemetry_extra();
+      output->write_frame(sim, first);
+      collisions.obstacles().write_frame(output->dir(), 0, 0.0);
+      if (checkpoint_every > 0) output->write_checkpoint(sim, context);
+    } catch (const std::exception& e) {
+      return fail("writing frame 0 failed", e);
+    }
   }
 
-  for (int f = 1; f <= scene.end_frame; ++f) {
+  for (int f = sim.frame() + 1; f <= scene.end_frame; ++f) {
     FrameTelemetry t;
     try {
       t = sim.advance_frame();
     } catch (const std::exception& e) {
       return fail("simulation failed", e);
     }
+    const bool stopping = g_stop_signal != 0;
     try {
-      // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its wall time).
+      // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its
+      // wall time), then the checkpoint, so that a checkpoint never runs ahead of the frames.
       const auto t_out = std::chrono::steady_clock::now();
-      output.write_meshes(sim, t.frame);
-      collisions.obstacles().write_frame(output.dir(), t.frame, t.time);
+      output->write_meshes(sim, t.frame);
+      collisions.obstacles().write_frame(output->dir(), t.frame, t.time);
       const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count();
       t.phases.emplace_back("output", out_s);
       t.wall_s += out_s;
-      output.write_telemetry(t);
+      output->write_telemetry(t);
+      if (stopping || (checkpoint_every > 0 && (t.frame % checkpoint_every == 0 || t.frame == scene.end_frame)))
+        output->write_checkpoint(sim, context);
     } catch (const std::exception& e) {
       return fail("writing frame " + std::to_string(t.frame) + " failed", e);
     }
     if (!quiet) progress.update(f);
+    if (stopping) {
+      if (!quiet) progress.finish();
+      const int sig = g_stop_signal;
+      write_run_summary(output->dir(), "", process_usage(started), /*interrupted=*/true);
+      err << "loom run: stopped by " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << " after frame " << t.frame
+          << " of " << scene.end_frame << "; summary.json says \"completed\": false; continue with: loom run "
+          << args.positional()[0] << " --out " << output->dir() << " --resume\n";
+      return 128 + sig;
+    }
   }
   if (!quiet) progress.finish();
-  core::json summary = write_run_summary(output.dir(), "", process_usage(started));
-  out << "wrote " << scene.end_frame + 1 << " frames to " << output.dir() << " (vertices mean "
+  core::json summary = write_run_summary(output->dir(), "", process_usage(started));
+  out << "wrote " << scene.end_frame + 1 << " frames to " << output->dir() << " (vertices mean "
       << summary["vertices_mean"].get<double>() << ", " << summary["s_per_frame_median"].get<double>()
       << " s per frame median, penetrations " << summary["penetrations_total"].get<double>() << ")\n";
   return 0;

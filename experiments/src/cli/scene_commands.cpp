@@ -1,6 +1,7 @@
 // loom validate SCENE.json, loom params, loom sheet: scene files and generated meshes.
 #include <cstdio>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -12,8 +13,30 @@
 #include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/scene.hpp"
+#include "loom/experiments/sim/collision_stage.hpp"
+#include "loom/experiments/sim/remesh_stage.hpp"
+#include "loom/experiments/sim/simulation.hpp"
 
 namespace loom::experiments {
+
+namespace {
+// Everything `loom run` builds before its first step (cloth meshes, materials, handles, the
+// obstacles and their surfaces), built and dropped, so that a scene validate accepts is one run
+// starts; failures name the scene file.
+void check_startup(const Scene& s, const std::string& file) {
+  try {
+    Simulation sim(s);
+    CollisionStage collisions(sim.scene());
+    RemeshStage remeshing(sim.scene(), collisions.obstacles(), false);
+  } catch (const ConfigError& e) {
+    if (e.key_path().rfind(file, 0) == 0) throw;
+    throw ConfigError(file + ": " + e.key_path(), std::string(e.what()).substr(e.key_path().size() + 2));
+  } catch (const Error& e) {
+    if (std::string(e.what()).rfind(file, 0) == 0) throw;
+    throw Error(file + ": " + e.what());
+  }
+}
+}  // namespace
 
 int cmd_validate(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   Args args(argv, {{"resolved", false}, {"format", true}, {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}, {"frames", true}});
@@ -24,6 +47,7 @@ int cmd_validate(const std::vector<std::string>& argv, std::ostream& out, std::o
     bool arcsim = false;
     Scene s = load_any_scene(args.positional()[0], scene_format(args), arcsim_options(args), &imp, &arcsim);
     if (arcsim) print_import("loom validate", imp, args.has("resolved") ? err : out, err);
+    check_startup(s, args.positional()[0]);
     if (args.has("resolved"))
       out << scene_to_json(s).dump(2) << "\n";
     else
@@ -43,13 +67,24 @@ int cmd_params(const std::vector<std::string>& argv, std::ostream& out, std::ost
 }
 
 int cmd_sheet(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
-  Args args(argv, {{"o", true}, {"width", true}, {"height", true}, {"nx", true}, {"ny", true}, {"pattern", true}});
-  if (!args.has("o")) throw Error("usage: loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern P]");
+  Args args(argv, {{"o", true}, {"width", true}, {"height", true}, {"nx", true}, {"ny", true}, {"pattern", true},
+                   {"max-faces", true}});
+  if (!args.has("o"))
+    throw Error("usage: loom sheet -o OUT.obj [--width W] [--height H] [--nx N] [--ny N] [--pattern P] [--max-faces N]");
   core::SheetSpec spec;
+  const long max_faces = args.get_int("max-faces", spec.max_faces);  // make_sheet refuses above it
+  if (max_faces < 1 || max_faces > std::numeric_limits<int>::max())
+    throw Error("--max-faces: expected a triangle count from 1 to " + std::to_string(std::numeric_limits<int>::max()) +
+                ", got " + std::to_string(max_faces));
+  spec.max_faces = static_cast<int>(max_faces);
+  const long nx = args.get_int("nx", spec.nx), ny = args.get_int("ny", spec.ny);
+  if (nx < 1 || ny < 1 || nx > std::numeric_limits<int>::max() || ny > std::numeric_limits<int>::max())
+    throw Error("--nx, --ny: expected cell counts from 1 to " + std::to_string(std::numeric_limits<int>::max()) +
+                ", got " + std::to_string(nx) + " x " + std::to_string(ny));
   spec.width = args.get_double("width", spec.width);
   spec.height = args.get_double("height", spec.height);
-  spec.nx = static_cast<int>(args.get_int("nx", spec.nx));
-  spec.ny = static_cast<int>(args.get_int("ny", spec.ny));
+  spec.nx = static_cast<int>(nx);
+  spec.ny = static_cast<int>(ny);
   std::string pattern = args.get("pattern", "alternating");
   if (pattern == "uniform") spec.pattern = core::DiagonalPattern::Uniform;
   else if (pattern != "alternating") throw Error("--pattern: expected 'uniform' or 'alternating', got '" + pattern + "'");

@@ -79,11 +79,20 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   return failed ? 1 : 0;
 }
 
-int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
+int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   Args args(argv, {{"json", false}});
   if (args.positional().size() != 2) throw Error("usage: loom compare RUN_A RUN_B [--json]");
   const std::string a_dir = args.positional()[0], b_dir = args.positional()[1];
   core::json a = load_run_summary(a_dir), b = load_run_summary(b_dir);
+  // A run that was interrupted, killed or is still running has fewer frames than its scene asks
+  // for: say so, and mark it in the JSON, rather than compare it silently.
+  for (auto [dir, s] : {std::pair<const std::string&, core::json&>{a_dir, a}, {b_dir, b}}) {
+    if (run_ended(s)) continue;
+    s["completed"] = false;
+    err << "loom compare: warning: " << dir << " is incomplete ("
+        << (s.contains("status") ? "status " + s["status"].get<std::string>() : std::string("no summary.json"))
+        << ", " << s.value("frames", 0) << " frames); loom run SCENE --out " << dir << " --resume continues it\n";
+  }
   struct Row {
     std::string label;
     std::string key;

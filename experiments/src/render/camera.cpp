@@ -6,6 +6,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::experiments::render {
 
@@ -21,7 +22,7 @@ Camera frame_camera(const Bounds& bounds, const CameraParams& params, int width,
   if (!params.view.allFinite() || params.view.norm() == 0.0)
     throw Error("camera: the view direction must be a non-zero finite vector");
   if (!(params.fov_deg > 1.0 && params.fov_deg < 170.0))
-    throw Error("camera: field of view " + std::to_string(params.fov_deg) + " deg is outside (1, 170)");
+    throw Error("camera: field of view " + num(params.fov_deg) + " deg is outside (1, 170)");
   if (width <= 0 || height <= 0) throw Error("camera: empty viewport");
   Camera c;
   const Eigen::Vector3d centre = 0.5 * (bounds.lo + bounds.hi);

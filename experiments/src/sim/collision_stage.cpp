@@ -1,6 +1,7 @@
 #include "loom/experiments/sim/collision_stage.hpp"
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -121,10 +122,8 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
   extra["impact_zone_rounds"] = extra.value("impact_zone_rounds", 0) + r.rounds;
   extra["impact_zone_iterations"] = extra.value("impact_zone_iterations", 0) + r.solver_iterations;
   if (!r.converged) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g m", r.worst_violation);
     throw SolverError("impact zones did not converge in " + std::to_string(r.rounds) + " rounds (" +
-                      std::to_string(r.impacts) + " impacts; worst violation " + buf +
+                      std::to_string(r.impacts) + " impacts; worst violation " + num(r.worst_violation) + " m" +
                       (r.worst_vertex >= 0 ? " at vertex " + std::to_string(r.worst_vertex) : std::string()) +
                       (r.impact_vertex >= 0 ? "; still colliding at vertex " + std::to_string(r.impact_vertex) : std::string()) +
                       "; collision.impact_zone_rounds)");

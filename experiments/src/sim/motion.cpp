@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::experiments {
 
@@ -63,7 +64,7 @@ Eigen::Vector4d keyframe_quaternion(const Keyframe& k) {
 }
 
 Eigen::Vector3d Pose::apply_inverse(const Eigen::Vector3d& y) const {
-  if (!(scale > 0)) throw Error("a pose with scale " + std::to_string(scale) + " has no inverse");
+  if (!(scale > 0)) throw Error("a pose with scale " + num(scale) + " has no inverse");
   return rotation.conjugate() * ((y - translate) / scale);
 }
 

@@ -3,16 +3,61 @@
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "loom/core/errors.hpp"
 #include "loom/core/obj_io.hpp"
+#include "loom/core/soup.hpp"
 #include "loom/experiments/sim/motion.hpp"
 #include "loom/physics/collision/obstacle_surface.hpp"
 
 namespace loom::experiments {
 
 namespace fs = std::filesystem;
+
+namespace {
+// Separation and one-sided contact need an inside: every edge of an obstacle must join exactly
+// two faces. Returns what is wrong with the first edge that does not (with OBJ lines), or "".
+std::string closed_surface_problem(const core::TriangleSoup& soup) {
+  std::map<std::pair<int, int>, std::vector<int>> faces_of;
+  std::vector<std::pair<int, int>> order;  // edges in the order the faces name them
+  for (int f = 0; f < static_cast<int>(soup.tris.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = soup.tris[f][k], b = soup.tris[f][(k + 1) % 3];
+      auto& fs = faces_of[{std::min(a, b), std::max(a, b)}];
+      if (fs.empty()) order.emplace_back(std::min(a, b), std::max(a, b));
+      fs.push_back(f);
+    }
+  int boundary = 0, non_manifold = 0;
+  std::pair<int, int> first_boundary{-1, -1}, first_non_manifold{-1, -1};
+  for (const auto& e : order) {
+    const std::size_t n = faces_of[e].size();
+    if (n == 1 && boundary++ == 0) first_boundary = e;
+    if (n > 2 && non_manifold++ == 0) first_non_manifold = e;
+  }
+  auto edge = [&](const std::pair<int, int>& e) {
+    return "edge " + std::to_string(e.first) + "-" + std::to_string(e.second) + " (" +
+           core::vertex_where(soup, e.first) + ", " + core::vertex_where(soup, e.second) + ")";
+  };
+  auto faces = [&](const std::pair<int, int>& e) {
+    std::string s;
+    for (int f : faces_of[e]) s += (s.empty() ? "" : ", ") + core::face_where(soup, f);
+    return s;
+  };
+  if (non_manifold)
+    return "the obstacle is not a manifold surface: " + edge(first_non_manifold) + " is shared by " +
+           std::to_string(faces_of[first_non_manifold].size()) + " faces (" + faces(first_non_manifold) + ")" +
+           (non_manifold > 1 ? "; " + std::to_string(non_manifold) + " such edges in all" : std::string());
+  if (boundary)
+    return "the obstacle is open: " + edge(first_boundary) + " is a boundary edge, used only by " +
+           faces(first_boundary) + (boundary > 1 ? " (" + std::to_string(boundary) + " boundary edges in all)" : "") +
+           "; obstacles must be closed, outward-facing surfaces (every edge shared by two faces)";
+  return "";
+}
+}  // namespace
 
 Obstacles::Obstacles(const Scene& scene) {
   for (std::size_t k = 0; k < scene.obstacles.size(); ++k) {
@@ -31,6 +76,8 @@ Obstacles::Obstacles(const Scene& scene) {
                           o.mesh + ": face " + std::to_string(i) + " repeats a vertex");
       t.row(i) << tr[0], tr[1], tr[2];
     }
+    const std::string closed = closed_surface_problem(soup);
+    if (!closed.empty()) throw ConfigError("obstacles[" + std::to_string(k) + "].mesh", o.mesh + ": " + closed);
     // One-sided contact (physics/collision/obstacle_surface.hpp): the faces must say where outside is.
     const std::string problem = physics::collision::obstacle_orientation_problem(x, t);
     if (!problem.empty()) throw ConfigError("obstacles[" + std::to_string(k) + "].mesh", o.mesh + ": " + problem);

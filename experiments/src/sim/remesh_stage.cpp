@@ -83,6 +83,17 @@ class MaterialGrid {
   std::vector<std::vector<int>> cells_;
 };
 
+// Runs one remesh of cloth c; its RemeshError (a refused estimate, a loop at its bound, a
+// non-finite field) names the cloth.
+template <class F>
+remesh::RemeshStats remesh_named(int c, F&& run) {
+  try {
+    return run();
+  } catch (const RemeshError& e) {
+    throw RemeshError("remeshing cloth " + std::to_string(c) + " (cloths[" + std::to_string(c) + "].remesh): " + e.what());
+  }
+}
+
 }  // namespace
 
 RemeshStage::RemeshStage(const Scene& scene, const Obstacles& obstacles, bool uniform)
@@ -95,7 +106,7 @@ void RemeshStage::initialise(Simulation& sim) {
     const remesh::RemeshParams& p = scene_.cloths[c].remesh;
     if (uniform_ || p.uniform_once) {
       // The baseline: refined once to the finest size the adaptive run may use.
-      remesh::remesh_static(sim.mesh(c), p, remesh::uniform_metric(p.sizing.size_min));
+      remesh_named(c, [&] { return remesh::remesh_static(sim.mesh(c), p, remesh::uniform_metric(p.sizing.size_min)); });
       sim.resync_from_mesh(c);
     } else if (p.enabled) {
       long counts[4] = {0, 0, 0, 0};
@@ -120,15 +131,14 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   std::optional<core::ClothMesh> saved;
   if (scene_.collision.enabled && scene_.collision.separation_rollback) saved.emplace(mesh);
   const remesh::RemeshParams& rp = scene_.cloths[c].remesh;
-  remesh::RemeshStats st = remesh::remesh(mesh, rp, ctx);
-  if (!st.split_converged)
-    throw RemeshError("remeshing cloth " + std::to_string(c) + " did not finish: " +
-                      std::to_string(st.invalid_edges_left) + " edges are still longer than 1 in the metric after " +
-                      std::to_string(rp.split_rounds_max) + " split rounds (cloths[" + std::to_string(c) +
-                      "].remesh.split_rounds_max)");
+  // A released handle clears `preserved` on its vertices; the boundary corners among them stay kept.
+  core::mark_reference_corners(mesh, references_[c]);
+  // Refused before splitting when the sizing field asks for more than remesh.max_faces triangles.
+  remesh::RemeshStats st = remesh_named(c, [&] { return remesh::remesh(mesh, rp, ctx); });
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
+  bound_hits_ += st.flip_caps + (st.collapses_left > 0);
   if (c == 0) {
     const remesh::SizingStats& z = st.sizing;
     sim.telemetry_extra()["sizing_dominant"] = {
@@ -216,6 +226,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   sim.sync_meshes();
   long counts[4] = {0, 0, 0, 0};
   separation_totals_ = SeparationTotals{};
+  bound_hits_ = 0;
   for (int c = 0; c < sim.num_cloths(); ++c)
     if (scene_.cloths[c].remesh.enabled && !scene_.cloths[c].remesh.uniform_once) remesh_cloth(sim, c, t, counts);
   core::json& extra = sim.telemetry_extra();
@@ -227,6 +238,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   extra["separation_rounds"] = separation_totals_.rounds;
   extra["separation_converged"] = separation_totals_.converged;
   extra["remesh_rollbacks"] = separation_totals_.rollbacks;
+  extra["remesh_bound_hits"] = bound_hits_;
 }
 
 void RemeshStage::measure(Simulation& sim) {

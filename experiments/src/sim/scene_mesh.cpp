@@ -5,6 +5,7 @@
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/core/face_budget.hpp"
 #include "loom/core/obj_io.hpp"
 #include "loom/core/sheet.hpp"
 #include "loom/core/soup.hpp"
@@ -20,7 +21,34 @@ void set_handle_vertex(core::ClothMesh& mesh, int vertex, bool pinned, bool pres
   mesh.set_preserved(v, preserved);
 }
 
+namespace {
+
+core::SheetSpec sheet_spec(const ClothSpec& c) {
+  core::SheetSpec spec;
+  spec.width = c.sheet.width;
+  spec.height = c.sheet.height;
+  spec.nx = c.sheet.nx;
+  spec.ny = c.sheet.ny;
+  spec.pattern = c.sheet.pattern;
+  spec.max_faces = c.remesh.max_faces;
+  for (const auto& h : c.sheet.holes) spec.holes.emplace_back(h.min, h.max);
+  return spec;
+}
+
+}  // namespace
+
+void check_cloth_size(const ClothSpec& c, const std::string& key_path) {
+  if (!c.mesh.empty()) return;  // an OBJ file is as large as it is; its remeshes are estimated
+  const core::SheetSpec spec = sheet_spec(c);
+  const double faces = core::sheet_face_count(spec);
+  if (faces > spec.max_faces)
+    throw ConfigError(key_path + ".sheet", "nx x ny = " + std::to_string(spec.nx) + " x " + std::to_string(spec.ny) +
+                                               " cells make " +
+                                               core::face_budget_exceeded(faces, spec.max_faces, key_path + ".remesh.max_faces"));
+}
+
 ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
+  check_cloth_size(c, key_path);
   core::TriangleSoup soup;
   if (!c.mesh.empty() && c.obj_dialect == ObjDialect::Arcsim) {
     // ARCSim's material coordinates are metres whether they come from vt or from (x, y); the
@@ -34,14 +62,7 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
     opt.uv_scale = c.uv_scale;
     soup = core::read_obj_soup(c.mesh, opt);
   } else {
-    core::SheetSpec spec;
-    spec.width = c.sheet.width;
-    spec.height = c.sheet.height;
-    spec.nx = c.sheet.nx;
-    spec.ny = c.sheet.ny;
-    spec.pattern = c.sheet.pattern;
-    for (const auto& h : c.sheet.holes) spec.holes.emplace_back(h.min, h.max);
-    soup = core::make_sheet(spec);
+    soup = core::make_sheet(sheet_spec(c));
   }
   for (auto& x : soup.x) x = apply_transform(c.transform, x);
   ClothMeshPtr mesh(new core::ClothMesh(core::build_cloth_mesh(soup)));

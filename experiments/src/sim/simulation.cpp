@@ -7,6 +7,7 @@
 #include <map>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 #include "loom/core/export.hpp"
 #include "loom/experiments/sim/motion.hpp"
 #include "loom/physics/materials/data_material.hpp"
@@ -123,8 +124,8 @@ void Simulation::remap_handles(int c) {
     for (std::size_t k = 0; k < h.rest_u.size(); ++k) {
       auto it = by_u.find({h.rest_u[k].x(), h.rest_u[k].y()});
       if (it == by_u.end())
-        throw SolverError("handle vertex at u (" + std::to_string(h.rest_u[k].x()) + ", " +
-                          std::to_string(h.rest_u[k].y()) + ") of cloth " + std::to_string(c) +
+        throw SolverError("handle vertex at u (" + num(h.rest_u[k].x()) + ", " +
+                          num(h.rest_u[k].y()) + ") of cloth " + std::to_string(c) +
                           " no longer exists after remeshing");
       h.mesh_vertices[k] = it->second;
     }

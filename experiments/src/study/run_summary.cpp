@@ -62,7 +62,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   std::vector<double> faces, verts, wall;
   std::map<std::string, double> phases;
   std::map<std::string, std::vector<double>> quality;
-  double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0, rollbacks = 0;
+  double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0, rollbacks = 0, bound_hits = 0;
   double penetrations_max = 0, stretch_max = 0, stretch_p99_max = 0, impacts_max = 0, pairs_max = 0;
   bool invariants_ok = true;
   int frames = 0;
@@ -86,6 +86,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
     pairs_max = std::max(pairs_max, num(r, "proximity_pairs"));
     splits += num(r, "splits");
     rollbacks += num(r, "remesh_rollbacks");
+    bound_hits += num(r, "remesh_bound_hits");
     flips += num(r, "flips");
     collapses += num(r, "collapses");
     if (auto it = r.find("invariants_ok"); it != r.end() && it->is_boolean()) invariants_ok &= it->get<bool>();
@@ -122,19 +123,27 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   s["invariants_ok"] = invariants_ok;
   s["splits"] = splits;
   s["remesh_rollbacks_total"] = rollbacks;
+  s["remesh_bound_hits_total"] = bound_hits;
   s["flips"] = flips;
   s["collapses"] = collapses;
   for (const auto& [k, v] : quality) s[k + "_median"] = median(v);
   return s;
 }
 
-core::json write_run_summary(const std::string& run_dir, const std::string& failure, const core::json& process) {
+core::json write_run_summary(const std::string& run_dir, const std::string& failure, const core::json& process,
+                             bool interrupted) {
   core::json s = summarize_telemetry(read_telemetry((fs::path(run_dir) / "telemetry.jsonl").string()));
   for (auto it = process.begin(); it != process.end(); ++it) s[it.key()] = it.value();
-  s["status"] = failure.empty() ? "completed" : "failed";
+  s["status"] = !failure.empty() ? "failed" : interrupted ? "interrupted" : "completed";
+  s["completed"] = failure.empty() && !interrupted;
   if (!failure.empty()) s["error"] = failure;
   core::write_file_atomic((fs::path(run_dir) / "summary.json").string(), s.dump(2) + "\n");
   return s;
+}
+
+bool run_ended(const core::json& summary) {
+  const auto it = summary.find("status");
+  return it != summary.end() && it->is_string() && (*it == "completed" || *it == "failed");
 }
 
 core::json load_run_summary(const std::string& run_dir) {

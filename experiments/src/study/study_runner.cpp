@@ -1,8 +1,11 @@
 // Running a study's variants as parallel `loom run` processes, resumably.
 #include <fcntl.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <algorithm>
 #include <cstring>
@@ -30,24 +33,59 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
-pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_exe) {
-  std::vector<std::string> args = {loom_exe, "run", (dir / "scene.json").string(), "--out", dir.string()};
+// Starts `loom run` for one variant: output to DIR/log.txt, no input. `--resume` continues a
+// variant an earlier study left unfinished (or starts it afresh); `restart` (a failed run, or
+// another scene in the folder) starts it again with --overwrite. The child is tied to this
+// process: it receives SIGTERM when the study process dies, however it dies, and then stops at
+// the end of its frame with "completed": false, to be resumed by the next `loom study`.
+pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_exe, bool restart) {
+  std::vector<std::string> args = {loom_exe, "run", (dir / "scene.json").string(), "--out", dir.string(),
+                                   restart ? "--overwrite" : "--resume"};
   if (r.uniform) args.push_back("--uniform");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  std::string log = (dir / "log.txt").string();
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  pid_t pid = -1;
-  int rc = posix_spawn(&pid, loom_exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw Error("cannot start " + loom_exe + " for run " + r.id + ": " + std::strerror(rc));
+  const std::string log = (dir / "log.txt").string();
+  const pid_t parent = getpid();
+  int pipefd[2];  // reports a failed exec (its errno) to the parent; closed on a successful exec
+  if (pipe2(pipefd, O_CLOEXEC) != 0) throw Error("cannot start run " + r.id + ": pipe: " + std::strerror(errno));
+  const pid_t pid = fork();
+  if (pid < 0) {
+    const int e = errno;
+    close(pipefd[0]), close(pipefd[1]);
+    throw Error("cannot start " + loom_exe + " for run " + r.id + ": fork: " + std::strerror(e));
+  }
+  if (pid == 0) {  // the child: only async-signal-safe calls until exec
+    close(pipefd[0]);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // the study died before the tie was made
+    const int out = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int in = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (out < 0 || in < 0 || dup2(out, 1) < 0 || dup2(out, 2) < 0 || dup2(in, 0) < 0) {
+      const int e = errno;
+      (void)!write(pipefd[1], &e, sizeof e);
+      _exit(127);
+    }
+    execve(loom_exe.c_str(), argv.data(), environ);
+    const int e = errno;
+    (void)!write(pipefd[1], &e, sizeof e);
+    _exit(127);
+  }
+  close(pipefd[1]);
+  int child_errno = 0;
+  const ssize_t got = read(pipefd[0], &child_errno, sizeof child_errno);
+  close(pipefd[0]);
+  if (got == static_cast<ssize_t>(sizeof child_errno)) {
+    waitpid(pid, nullptr, 0);
+    throw Error("cannot start " + loom_exe + " for run " + r.id + ": " + std::strerror(child_errno));
+  }
   return pid;
 }
+
+// The signal that asked the study to stop (0: none): it passes SIGTERM on to its runs, waits
+// for them to stop at the end of their frames, and returns.
+volatile std::sig_atomic_t g_study_stop = 0;
+extern "C" void on_study_signal(int sig) { g_study_stop = sig; }
 
 }  // namespace
 
@@ -64,8 +102,13 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
     statuses[i].run = runs[i];
     fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
     std::string scene_text = runs[i].scene.dump(2) + "\n";
-    bool finished = fs::exists(dir / "summary.json") && fs::exists(dir / "scene.json") &&
-                    read_file(dir / "scene.json") == scene_text;
+    // Skipped: the same scene completed. A failed run runs again from the start; an interrupted
+    // or killed one (or one of another scene) is continued or restarted by `loom run --resume`.
+    const bool same_scene = fs::exists(dir / "scene.json") && read_file(dir / "scene.json") == scene_text;
+    const core::json previous =
+        fs::exists(dir / "summary.json") ? core::read_json_file((dir / "summary.json").string()) : core::json::object();
+    const bool finished = same_scene && previous.value("status", "") == "completed";
+    statuses[i].restart = !same_scene || previous.value("status", "") == "failed";
     if (finished) {
       statuses[i].skipped = true;
       ++done;
@@ -78,20 +121,44 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
     todo.push_back(i);
   }
 
+  // SIGINT/SIGTERM: no new runs; the running ones get SIGTERM and stop at the end of a frame.
+  struct Handlers {
+    struct sigaction old_int {}, old_term {};
+    Handlers() {
+      g_study_stop = 0;
+      struct sigaction sa {};
+      sa.sa_handler = on_study_signal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESTART;
+      sigaction(SIGINT, &sa, &old_int);
+      sigaction(SIGTERM, &sa, &old_term);
+    }
+    ~Handlers() {
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
+    }
+  } handlers;
+  bool stopping = false;
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<int>(running.size()) < opt.jobs) {
+  while ((next < todo.size() && !stopping) || !running.empty()) {
+    if (g_study_stop && !stopping) {
+      stopping = true;
+      for (const auto& [pid, i] : running) kill(pid, SIGTERM);
+    }
+    while (!stopping && next < todo.size() && static_cast<int>(running.size()) < opt.jobs) {
       std::size_t i = todo[next++];
       fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
-      running[spawn_run(runs[i], dir, opt.loom_exe)] = i;
+      running[spawn_run(runs[i], dir, opt.loom_exe, statuses[i].restart)] = i;
     }
     int status = 0;
     pid_t pid = 0;
     while ((pid = waitpid(-1, &status, WNOHANG)) == 0) {
+      if (g_study_stop && !stopping) break;
       if (opt.on_tick) opt.on_tick();
       usleep(static_cast<useconds_t>(opt.poll_interval_s * 1e6));
     }
+    if (pid == 0) continue;  // a signal came: pass it on above
     if (pid < 0) break;
     auto it = running.find(pid);
     if (it == running.end()) continue;
@@ -104,6 +171,10 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
     ++done;
     if (progress) progress(statuses[i], done, total);
   }
+  if (stopping)
+    throw Error(std::string("stopped by ") + (g_study_stop == SIGINT ? "SIGINT" : "SIGTERM") + " with " +
+                std::to_string(todo.size() - next) + " runs not started; the stopped runs say \"completed\": false "
+                "in their summary.json; run the same loom study command again to resume them");
   return statuses;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::physics::collision {
 
@@ -93,9 +94,7 @@ std::string obstacle_orientation_problem(const core::MatX3& x, const core::MatX3
   for (int f = 0; f < faces.rows(); ++f)
     volume += row(x, faces(f, 0)).dot(row(x, faces(f, 1)).cross(row(x, faces(f, 2)))) / 6.0;
   if (!(volume > 0)) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", volume);
-    return std::string("the closed mesh encloses a volume of ") + buf +
+    return "the closed mesh encloses a volume of " + num(volume) +
            " m^3: its faces point inward (obstacles must face outward, towards the cloth)";
   }
   return "";

@@ -18,7 +18,9 @@ struct InvariantReference {
   long euler_characteristic = 0;  // V - E + F
   int boundary_loops = 0;
   double material_area = 0.0;     // m^2
-  std::vector<Eigen::Vector2d> pinned_u;  // material points of pinned or preserved vertices
+  // Material points of the vertices kept (pinned or preserved) when the reference is taken, before
+  // make_reference marks the corners (a later reference of the same mesh lists them too).
+  std::vector<Eigen::Vector2d> pinned_u;
   // Boundary polyline in u: its segments, and its corners (where the boundary turns, decided
   // exactly), which must survive every operation.
   std::vector<std::array<Eigen::Vector2d, 2>> boundary_segments;
@@ -29,7 +31,20 @@ struct InvariantReference {
   double bbox_diagonal = 0.0;
 };
 
-InvariantReference make_reference(const ClothMesh& mesh);
+// Takes the reference of `mesh` and marks each of its boundary corners preserved on the mesh.
+// A corner is a boundary vertex that its two boundary neighbours are not exactly collinear with
+// (CGAL's orientation predicate on u, the neighbours of the mesh as it is now). Remeshing never
+// collapses or moves a preserved vertex, so every corner listed here survives by construction,
+// whatever its later neighbours: the rounded midpoints of split boundary edges can be exactly
+// collinear with a vertex that is a corner only by rounding (a diagonal boundary), and the
+// operations' own collinearity test would then let a collapse remove it. The flag is carried by
+// collapses and checkpoints like a handle's; releasing a handle clears it on that handle's
+// vertices.
+InvariantReference make_reference(ClothMesh& mesh);
+// Marks preserved again every vertex at one of the reference's boundary corners (exact material
+// point): for callers that clear `preserved` on vertices (a released handle) before remeshing.
+// Returns how many vertices it marked that were not marked.
+long mark_reference_corners(ClothMesh& mesh, const InvariantReference& ref);
 
 struct InvariantReport {
   std::vector<Violation> violations;

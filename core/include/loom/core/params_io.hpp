@@ -7,6 +7,7 @@
 // suggested, types and ranges are checked, every message carries the key path), writing the
 // resolved configuration, and the parameter documentation (`loom params`).
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/format.hpp"
 
 namespace loom::core {
 
@@ -76,10 +78,15 @@ class JsonReadVisitor {
   void field(const char* key, int& v, Range r, const char* unit, const char* doc) {
     if (const json* x = find(key)) {
       if (!x->is_number_integer()) type_error(key, "an integer", *x);
-      long long d = x->get<long long>();
-      if (!r.contains(static_cast<double>(d)))
-        throw ConfigError(child_path(path_, key), "value " + x->dump() + " is out of range " + r.describe());
-      v = static_cast<int>(d);
+      // An int field holds at most 2^31 - 1: the range in the message is the one really enforced.
+      Range eff = r;
+      eff.lo = std::max(r.lo, static_cast<double>(std::numeric_limits<int>::min()));
+      eff.hi = std::min(r.hi, static_cast<double>(std::numeric_limits<int>::max()));
+      const bool fits = x->is_number_unsigned() ? x->get<unsigned long long>() <= static_cast<unsigned long long>(eff.hi)
+                                                : eff.contains(static_cast<double>(x->get<long long>()));
+      if (!fits || !eff.contains(x->get<double>()))
+        throw ConfigError(child_path(path_, key), "value " + x->dump() + " is out of range " + eff.describe());
+      v = static_cast<int>(x->get<long long>());
     }
   }
   void field(const char* key, bool& v, const char* doc) {
@@ -279,7 +286,7 @@ class DocVisitor {
   std::vector<std::string> lines;
 
   void field(const char* key, double& v, Range r, const char* unit, const char* doc) {
-    add(key, json(v).dump(), unit, r.describe(), doc);
+    add(key, std::isfinite(v) ? json(v).dump() : num(v), unit, r.describe(), doc);
   }
   void field(const char* key, int& v, Range r, const char* unit, const char* doc) {
     add(key, std::to_string(v), unit, r.describe(), doc);

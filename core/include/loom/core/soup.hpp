@@ -18,6 +18,7 @@ struct TriangleSoup {
   std::vector<Eigen::Vector2d> u;        // material coordinates (m), one per vertex
   std::vector<std::array<int, 3>> tris;  // counter-clockwise in u
   std::vector<int> tri_line;             // source line per triangle (0 when generated)
+  std::vector<int> x_line;               // source line per vertex (empty or 0 when generated)
   std::string source;                    // file name, or a description of the generator
 };
 
@@ -31,5 +32,7 @@ ClothMesh build_cloth_mesh(const TriangleSoup& soup);
 
 // "face 12 (line 40)" or "face 12" for generated soups.
 std::string face_where(const TriangleSoup& soup, int tri);
+// "vertex 3 (file.obj:7)" or "vertex 3" for generated soups.
+std::string vertex_where(const TriangleSoup& soup, int v);
 
 }  // namespace loom::core

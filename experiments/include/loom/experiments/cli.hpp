@@ -32,9 +32,12 @@ struct Command {
   std::string usage;
   std::string summary;
   std::function<int(const std::vector<std::string>&, std::ostream&, std::ostream&)> run;
+  std::string options;  // one "  --flag VALUE  what it does" line per option, for `loom help COMMAND`
 };
 
 const std::vector<Command>& commands();
+// `loom help COMMAND`, `loom COMMAND --help`: the command's usage, summary and options.
+void print_command_help(const Command& c, std::ostream& out);
 int run_cli(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err);
 
 // Subcommands (one file each under src/cli/).

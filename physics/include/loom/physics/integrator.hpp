@@ -58,6 +58,10 @@ class Integrator {
   // vertex, face or hinge) and leaves the state as it was before the step.
   StepReport step(State& state, const StepInputs& in);
   const SystemMatrix& system() const { return matrix_; }
+  // The previous step's Δv, the warm start of the iterative solver (empty when there is none):
+  // the only result of one step that the next one reads, saved in run checkpoints.
+  const Eigen::VectorXd& warm_start() const { return last_dv_; }
+  void set_warm_start(const Eigen::VectorXd& dv) { last_dv_ = dv; }
 
  private:
   void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,

@@ -18,7 +18,8 @@ enum class OpStatus {
   BoundaryEdge,        // flip: boundary edges are never flipped
   DuplicateEdge,       // flip: the new diagonal already exists
   Inverted,            // a new or changed material triangle would not be positively oriented
-  Pinned,              // collapse or relocation: the vertex is pinned or preserved (a handle's)
+  Pinned,              // collapse or relocation: the vertex is pinned or preserved (a handle's,
+                       // or a boundary corner marked by core::make_reference)
   BoundaryVertex,      // collapse: a boundary vertex may only move along a boundary edge
   BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
   LinkCondition,       // collapse: the result would not be a 2-manifold

@@ -1,6 +1,8 @@
 #pragma once
 // Remeshing parameters (METHOD.md §2, §3) with their defaults and units. CGAL-free.
 // Field list: visit(); read with core::read_params, written into every run's config.json.
+#include "loom/core/format.hpp"
+#include "loom/core/face_budget.hpp"
 #include "loom/core/params_io.hpp"
 
 namespace loom::remesh {
@@ -37,9 +39,14 @@ struct RemeshParams {
   SizingParams sizing;
   double edge_flip_threshold = 0.01;   // ε of the anisotropic Delaunay test
   double collapse_hysteresis = 0.1;    // α: new edges after a collapse have size <= 1 - α
+  // Loop bounds: a loop that reaches its bound with work left throws RemeshError naming it.
   double flip_round_factor = 3.0;      // flip rounds capped at this × #vertices
   int split_rounds_max = 64;           // split loop passes before giving up
   int collapse_rounds_max = 64;        // collapse loop passes before giving up
+  // Most triangles a remesh (and a generated sheet) may create: refused up front when the
+  // estimate from the size field's metric area exceeds it, and during splitting when the mesh
+  // grows past it (remesh/face_estimate.hpp).
+  int max_faces = core::default_max_faces;
   bool conserve_momentum = false;      // correct velocities on collapse
   bool relax_vertices = false;         // research option: tangential relaxation in the metric
   int relax_sweeps = 3;                // relaxation sweeps over the interior vertices
@@ -67,7 +74,7 @@ void visit(V& v, SizingParams& p) {
   v.field("obstacle_distance_factor", p.obstacle_distance_factor, core::Range::positive(), "",
           "obstacle refinement reach in multiples of repulsion_thickness");
   v.check(p.size_min <= p.size_max, "size_min",
-          "size_min (" + std::to_string(p.size_min) + ") exceeds size_max (" + std::to_string(p.size_max) + ")");
+          "size_min (" + num(p.size_min) + ") exceeds size_max (" + num(p.size_max) + ")");
 }
 
 template <class V>
@@ -80,6 +87,8 @@ void visit(V& v, RemeshParams& p) {
   v.field("flip_round_factor", p.flip_round_factor, core::Range::positive(), "", "flip rounds cap / #vertices");
   v.field("split_rounds_max", p.split_rounds_max, core::Range::at_least(1), "", "split passes cap");
   v.field("collapse_rounds_max", p.collapse_rounds_max, core::Range::at_least(1), "", "collapse passes cap");
+  v.field("max_faces", p.max_faces, core::Range::at_least(1), "",
+          "most triangles remeshing (or the cloth's generated sheet) may create; refused up front from the estimate");
   v.field("conserve_momentum", p.conserve_momentum, "momentum-conserving velocity correction on collapse");
   v.field("relax_vertices", p.relax_vertices, "tangential relaxation in the metric (research option)");
   v.field("relax_sweeps", p.relax_sweeps, core::Range::at_least(1), "", "relaxation sweeps when relax_vertices is on");

@@ -1,6 +1,9 @@
 #pragma once
 // The remesher (METHOD.md §3): flip pass, split loop in decreasing size, collapse loop, with
-// caps against cycling. Deterministic: candidates are ordered by size and then by vertex
+// caps against cycling: a loop that reaches its cap with work left throws RemeshError naming the
+// loop, the cap and the parameter that raises it (flip_round_factor, split_rounds_max,
+// collapse_rounds_max). Refuses up front (RemeshError) a remesh whose estimated triangle count
+// exceeds max_faces (face_estimate.hpp), and stops the split loop if the mesh grows past it. Deterministic: candidates are ordered by size and then by vertex
 // indices (never by address), so the same input gives the same mesh, bit for bit.
 // CGAL-free header.
 #include "loom/remesh/params.hpp"
@@ -20,10 +23,17 @@ struct RemeshStats {
   long relocations = 0;             // vertex moves (research option relax_vertices)
   int split_rounds = 0;
   int collapse_rounds = 0;
-  bool split_converged = false;     // no edge of size > 1 left
+  double estimated_faces = 0;       // the up-front estimate of the triangle count (face_estimate.hpp)
+  bool split_converged = false;     // no edge of size > 1 left (always true on return)
   long invalid_edges_left = 0;      // edges of size > 1 when the split loop hit split_rounds_max
   SizingStats sizing;               // what drove the sizing field (dynamic remeshing only)
-  bool collapse_converged = false;  // a full pass found no legal collapse
+  bool collapse_converged = false;  // no legal collapse left when the loop ended
+  // Loop bounds that were hit (the mesh stays valid; callers report them): flip loops stopped by
+  // flip_round_factor x #vertices rounds with edges still wanting to flip, and the collapses
+  // still legal when the collapse loop stopped at collapse_rounds_max.
+  long flip_caps = 0;
+  long collapses_left = 0;
+  bool hit_bounds() const { return flip_caps > 0 || collapses_left > 0; }
   long operations() const { return splits + flips + collapses; }
 };
 

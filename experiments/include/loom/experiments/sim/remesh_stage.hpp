@@ -9,7 +9,8 @@
 // intersecting face pair (cloth-obstacle, cloth-cloth) separated by physics::response::separate,
 // the cloth-cloth side taken from the pre-remesh mesh at the same material point.
 // Telemetry per frame: splits, flips, collapses, separation_moves, separation_pairs,
-// separation_rounds, separation_converged, sizing_dominant (remesh::SizingStats of cloth 0: the
+// separation_rounds, separation_converged, remesh_bound_hits (loop bounds of the remesher that
+// stopped a loop, RemeshStats::hit_bounds), sizing_dominant (remesh::SizingStats of cloth 0: the
 // area share each criterion drives, and the share at size_min), quality
 // (remesh::quality_to_json of cloth 0), invariants_ok. CGAL-free header.
 #include <memory>
@@ -53,6 +54,9 @@ class RemeshStage {
   };
   const Scene& scene_;
   SeparationTotals separation_totals_;
+  // This frame's remesher loop bounds hit (flip loops stopped by flip_round_factor, collapse
+  // loops by collapse_rounds_max with collapses left): telemetry remesh_bound_hits.
+  long bound_hits_ = 0;
   const Obstacles& obstacles_;
   bool uniform_;
   std::vector<core::InvariantReference> references_;

@@ -22,7 +22,13 @@ using ClothMeshPtr = std::unique_ptr<core::ClothMesh, ClothMeshDeleter>;
 // The mesh of cloth `c`: world x = transform(sheet or OBJ positions), u = sheet coordinates or
 // vt * uv_scale (or the mesh plane when the OBJ has no vt), v = the cloth's velocity, x0 = x.
 // Throws ParseError / MeshError / ConfigError with the cloth's key path.
+// Calls check_cloth_size first.
 ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path);
+
+// The checks of build_cloth that need no mesh, for `loom validate` (which builds none): a
+// generated sheet of more than the cloth's remesh.max_faces triangles (2 nx ny) is refused with
+// ConfigError at `key_path`.sheet, before anything is allocated.
+void check_cloth_size(const ClothSpec& c, const std::string& key_path);
 
 // Mesh vertex indices selected by a handle: its `vertices` (initial ids, checked against the
 // vertex count) and every vertex whose material coordinate lies inside its `region` (closed

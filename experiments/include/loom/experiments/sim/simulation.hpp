@@ -90,6 +90,16 @@ class Simulation {
   // Telemetry of the current state without stepping (frame 0).
   FrameTelemetry snapshot() const;
 
+  // Checkpoints (`loom run --resume`, sim/checkpoint.cpp): everything a later frame reads,
+  // exactly: every mesh as a core mesh image (connectivity in index order and all attributes),
+  // the frame, time and step counters, the handles' state and the integrators' warm starts;
+  // the physics states are rebuilt from the meshes on reading, as after a remesh. `context`
+  // identifies the run (scene and options); read_checkpoint refuses a checkpoint written with
+  // another context. Call at a frame boundary, on a simulation built from the same scene and
+  // start-up remeshed. Throws loom::ParseError naming `source` for a damaged file.
+  void write_checkpoint(std::ostream& out, const std::string& context);
+  void read_checkpoint(std::istream& in, const std::string& context, const std::string& source);
+
   // Writes x, x0, v of every state back onto its mesh.
   void sync_meshes();
   // Re-exports cloth c's arrays from its mesh and rebuilds its state (after a topology change).

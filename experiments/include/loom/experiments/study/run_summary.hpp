@@ -22,10 +22,16 @@ std::vector<core::json> read_telemetry(const std::string& path);
 core::json summarize_telemetry(const std::vector<core::json>& records);
 
 // Computes and writes RUN_DIR/summary.json atomically; returns it. `status` is "completed", or
-// "failed" with `error` the failure's message when one is given. The members of `process` (the
-// run's own measurements, e.g. peak_rss_mib and cpu_utilisation) are added as they are.
+// "failed" with `error` the failure's message when one is given, or "interrupted" (a signal
+// stopped the run; `loom run --resume` continues it) when `interrupted` is set; `completed` is
+// true for "completed" only. The members of `process` (the run's own measurements, e.g.
+// peak_rss_mib and cpu_utilisation) are added as they are.
 core::json write_run_summary(const std::string& run_dir, const std::string& failure = "",
-                             const core::json& process = core::json::object());
+                             const core::json& process = core::json::object(), bool interrupted = false);
+
+// Whether a summary (from load_run_summary) is of a run that ended: completed or failed, not
+// interrupted, killed or still running.
+bool run_ended(const core::json& summary);
 
 // RUN_DIR/summary.json, or the summary computed from telemetry when the file is absent.
 core::json load_run_summary(const std::string& run_dir);

@@ -89,13 +89,18 @@ struct StudyOptions {
 
 struct StudyRunStatus {
   StudyRun run;
-  bool skipped = false;  // finished in an earlier invocation (resumed)
+  bool skipped = false;  // completed in an earlier invocation
+  bool restart = false;  // run again from frame 0 (it failed before, or the folder held another scene)
   int exit_code = 0;
 };
 
-// Runs every run not already finished (DIR/runs/<id>/summary.json present and the recorded scene
-// identical), at most `jobs` at a time, each in its own process with output in
-// DIR/runs/<id>/log.txt. `progress` is called after each run finishes (may be empty).
+// Runs every run not already completed (DIR/runs/<id>/summary.json with status "completed" and
+// the recorded scene identical), at most `jobs` at a time, each in its own `loom run` process
+// with output in DIR/runs/<id>/log.txt: an interrupted or killed run is resumed from its
+// checkpoint, a failed one starts again. The runs receive SIGTERM when the study process dies;
+// SIGINT/SIGTERM to the study pass SIGTERM on to its runs, wait for them to stop at the end of a
+// frame, and end the study with a loom::Error that says so. `progress` is called after each run
+// finishes (may be empty).
 std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const StudyOptions& opt,
                                       const std::function<void(const StudyRunStatus&, int done, int total)>& progress);
 

@@ -2,13 +2,23 @@
 
 #include <cmath>
 
+#include "loom/core/face_budget.hpp"
+#include "loom/core/format.hpp"
+
+#include <cmath>
+
 #include "loom/core/errors.hpp"
 
 namespace loom::core {
 
-TriangleSoup make_sphere(double radius, int rings, int segments) {
-  if (!(radius > 0) || rings < 2 || segments < 3)
-    throw Error("sphere: need radius > 0, rings >= 2, segments >= 3");
+TriangleSoup make_sphere(double radius, int rings, int segments, long max_faces) {
+  if (!(radius > 0) || !std::isfinite(radius) || rings < 2 || segments < 3)
+    throw Error("sphere: need a finite radius > 0, rings >= 2, segments >= 3 (got radius " + num(radius) + ", " +
+                std::to_string(rings) + " rings, " + std::to_string(segments) + " segments)");
+  const double faces = 2.0 * segments * (rings - 1);  // checked before anything is allocated
+  if (faces > static_cast<double>(max_faces))
+    throw Error("sphere: " + std::to_string(rings) + " rings x " + std::to_string(segments) + " segments make " +
+                face_budget_exceeded(faces, max_faces, "loom primitive --max-faces N"));
   TriangleSoup s;
   s.source = "sphere";
   s.x.emplace_back(0, 0, radius);  // north pole

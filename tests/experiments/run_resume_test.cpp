@@ -164,3 +164,17 @@ TEST(RunResume, SignalStopsCleanlyAndResumes) {
     EXPECT_EQ(telemetry_untimed(whole), telemetry_untimed(parts));
   }
 }
+
+// --resume without a checkpoint (a run with --checkpoint-every 0, or killed before its first)
+// says so and starts again at frame 0, replacing the earlier outputs.
+TEST(RunResume, WithoutACheckpointStartsAtFrameZero) {
+  const std::string dir = loom::test::temp_dir() + "/out";
+  const std::string s = scene("hanging_sheet.json");
+  ASSERT_EQ(loom::test::run_loom("run " + s + " --out " + dir + " --frames 3 --quiet --checkpoint-every 0").exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir + "/checkpoint.bin"));
+  const auto r = loom::test::run_loom("run " + s + " --out " + dir + " --frames 2 --quiet --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("no checkpoint in " + dir + "; starting at frame 0"), std::string::npos) << r.out;
+  EXPECT_EQ(telemetry_lines(dir), 3);
+  EXPECT_FALSE(fs::exists(frame(dir, 3))) << "the earlier run's frames stayed";
+}

@@ -83,12 +83,13 @@ const std::vector<Command>& commands() {
        "  --height H       height in m\n"
        "  --nx N, --ny N   squares along x and y\n"
        "  --pattern P      diagonals: uniform or alternating (default)\n"},
-      {"primitive", "loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N | --size X,Y,Z]",
+      {"primitive", "loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N [--max-faces N] | --size X,Y,Z]",
        "write an obstacle mesh (closed, outward facing)", cmd_primitive,
        "  -o FILE          the OBJ file to write\n"
        "  --radius R       sphere radius in m (default 0.5)\n"
        "  --rings N        sphere rings (default 24)\n"
        "  --segments N     sphere segments (default 48)\n"
+       "  --max-faces N    refuse a sphere of more triangles, 2 x segments x (rings - 1) (default 4000000)\n"
        "  --size X,Y,Z     box extents in m (default 1,1,1)\n"},
       {"run", "loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
               "[--checkpoint-every K] [--format arcsim|loom] [--ignore-unsupported]",

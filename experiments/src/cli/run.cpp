@@ -126,7 +126,10 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
       out_dir, args.has("resume") ? RunDirPolicy::resume : args.has("overwrite") ? RunDirPolicy::overwrite : RunDirPolicy::fresh);
   const std::string context = run_context(scene, uniform);
   std::optional<RunOutput> output;
-  if (checkpoint.empty()) output.emplace(out_dir, scene);
+  if (checkpoint.empty()) {
+    if (args.has("resume")) out << "loom run: --resume: no checkpoint in " << out_dir << "; starting at frame 0\n";
+    output.emplace(out_dir, scene);
+  }
   const bool quiet = args.has("quiet");
   ProgressReporter progress(out, scene.end_frame, "loom run", quiet ? ProgressMode::Plain : ProgressMode::Auto);
   // Every failure from here on (the solver, remeshing, separation, a non-finite value, output)
@@ -160,7 +163,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
       std::istringstream in(read_binary(checkpoint));
       sim.read_checkpoint(in, context, checkpoint);
     } catch (const std::exception& e) {
-      return fail("cannot resume from " + checkpoint, e);
+      return fail("cannot resume", e);  // the message names the checkpoint file
     }
     if (sim.frame() > scene.end_frame)
       throw Error("--resume: the checkpoint in " + out_dir + " is at frame " + std::to_string(sim.frame()) +

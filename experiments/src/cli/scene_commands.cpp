@@ -99,13 +99,22 @@ int cmd_sheet(const std::vector<std::string>& argv, std::ostream& out, std::ostr
 namespace loom::experiments {
 
 int cmd_primitive(const std::vector<std::string>& argv, std::ostream& out, std::ostream&) {
-  Args args(argv, {{"o", true}, {"radius", true}, {"rings", true}, {"segments", true}, {"size", true}});
-  const char* usage = "usage: loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N | --size X,Y,Z]";
+  Args args(argv, {{"o", true}, {"radius", true}, {"rings", true}, {"segments", true}, {"size", true}, {"max-faces", true}});
+  const char* usage =
+      "usage: loom primitive sphere|box -o OUT.obj [--radius R --rings N --segments N [--max-faces N] | --size X,Y,Z]";
   if (args.positional().size() != 1 || !args.has("o")) throw Error(usage);
   core::TriangleSoup s;
   if (args.positional()[0] == "sphere") {
-    s = core::make_sphere(args.get_double("radius", 0.5), static_cast<int>(args.get_int("rings", 24)),
-                          static_cast<int>(args.get_int("segments", 48)));
+    auto count = [&](const char* flag, long fallback) {
+      const long v = args.get_int(flag, fallback);
+      if (v < 1 || v > std::numeric_limits<int>::max())
+        throw Error(std::string("--") + flag + ": expected a count from 1 to " +
+                    std::to_string(std::numeric_limits<int>::max()) + ", got " + std::to_string(v));
+      return static_cast<int>(v);
+    };
+    const long max_faces = args.get_int("max-faces", core::default_max_faces);
+    if (max_faces < 1) throw Error("--max-faces: expected a positive triangle count, got " + std::to_string(max_faces));
+    s = core::make_sphere(args.get_double("radius", 0.5), count("rings", 24), count("segments", 48), max_faces);
   } else if (args.positional()[0] == "box") {
     Eigen::Vector3d e(1, 1, 1);
     std::string spec = args.get("size", "1,1,1");

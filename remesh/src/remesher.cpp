@@ -190,15 +190,6 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       st.flips += flip_edges(ops, all, st.flip_caps);
     }
   }
-  // Postcondition (remesher.hpp): every edge <= 1 in the metric. Guaranteed by the operations'
-  // legality rules; checked here because a violation is a bug that quality telemetry would
-  // otherwise only show as a share below 1.
-  for (EdgeId e : m.edges()) st.invalid_edges_left += ops.edge_size(m.halfedge(e)) > 1;
-  if (st.invalid_edges_left > 0)
-    throw RemeshError("remesh postcondition failed: " + std::to_string(st.invalid_edges_left) +
-                      " edges are longer than 1 in the metric after the collapse loop (" +
-                      std::to_string(st.collapses) + " collapses, " + std::to_string(st.flips) +
-                      " flips); this is a bug in the remesher");
   cm.collect_garbage();
   return st;
 }

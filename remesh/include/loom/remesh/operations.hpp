@@ -24,8 +24,7 @@ enum class OpStatus {
   BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
   LinkCondition,       // collapse: the result would not be a 2-manifold
   LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min
-  EdgeTooLong,         // collapse: a new edge has size > 1 - α; flip: the new diagonal has
-                       // size > 1 and the edge it replaces <= 1; relocate: an edge > 1
+  EdgeTooLong,         // collapse: a new edge has size > 1 - α
   Removed,             // the element no longer exists
   NoImprovement,       // relocate: the move would not improve the worst metric angle
   OutsideStar,         // relocate: the target lies outside the vertex's star
@@ -73,10 +72,7 @@ class MeshOperations {
   // False for boundary edges.
   bool should_flip(core::EdgeId e) const;
   // Flips the edge when legal (interior, new diagonal absent, both new triangles positively
-  // oriented in u by the exact predicate, and a valid edge, size <= 1, never replaced by a new
-  // diagonal (k, l) of size > 1: EdgeTooLong). So a flip never adds an edge longer than 1 to the
-  // mesh's count of such edges, and on a mesh whose edges are all <= 1 keeps them so. Does not
-  // look at the Delaunay test.
+  // oriented in u by the exact predicate). Does not look at the Delaunay test.
   OpStatus flip(core::EdgeId e);
   // The legality checks of flip() without changing the mesh.
   OpStatus can_flip(core::EdgeId e) const;

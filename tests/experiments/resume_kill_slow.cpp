@@ -16,12 +16,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-int telemetry_lines(const std::string& dir) {
-  std::ifstream in(dir + "/telemetry.jsonl");
-  int n = 0;
-  for (std::string line; std::getline(in, line);) ++n;
-  return n;
-}
+int telemetry_lines(const std::string& dir) { return loom::test::count_lines(dir + "/telemetry.jsonl"); }
 }  // namespace
 
 TEST(RunResumeSlow, TwentyKillsEndBitForBit) {

@@ -22,12 +22,7 @@ std::string frame(const std::string& dir, int f) {
   std::snprintf(buf, sizeof buf, "/frames/%05d.obj", f);
   return dir + buf;
 }
-int telemetry_lines(const std::string& dir) {
-  std::ifstream in(dir + "/telemetry.jsonl");
-  int n = 0;
-  for (std::string line; std::getline(in, line);) ++n;
-  return n;
-}
+int telemetry_lines(const std::string& dir) { return loom::test::count_lines(dir + "/telemetry.jsonl"); }
 // The telemetry without its timings (which differ between any two runs).
 std::vector<json> telemetry_untimed(const std::string& dir) {
   std::vector<json> out;

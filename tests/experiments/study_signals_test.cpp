@@ -16,12 +16,7 @@ namespace fs = std::filesystem;
 using loom::core::json;
 
 namespace {
-int lines(const fs::path& p) {
-  std::ifstream in(p);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) ++n;
-  return n;
-}
+int lines(const fs::path& p) { return loom::test::count_lines(p.string()); }
 std::vector<fs::path> run_dirs(const std::string& study_out) {
   std::vector<fs::path> out;
   if (fs::is_directory(study_out + "/runs"))

@@ -21,6 +21,13 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+int count_lines(const std::string& path) {
+  std::ifstream in(path);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {
   std::vector<Eigen::Vector3d> out;
   std::ifstream in(path);

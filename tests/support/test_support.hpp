@@ -25,6 +25,8 @@ std::string write_text(const std::string& dir, const std::string& name, const st
 std::string source_dir();
 // The whole content of a file ("" when it cannot be read).
 std::string read_file(const std::string& path);
+// The number of lines of a file (0 when it cannot be read), e.g. a run's telemetry.jsonl.
+int count_lines(const std::string& path);
 // The world positions of an OBJ file's `v` lines, in order.
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path);
 // Seed for randomized tests: LOOM_SEED from the environment, else `fallback`. Tests print it.

@@ -4,9 +4,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
-#include <csignal>
 #include <limits>
-#include <fstream>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -17,6 +15,7 @@
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/progress.hpp"
 #include "loom/experiments/scene.hpp"
+#include "loom/experiments/stop_signals.hpp"
 #include "loom/experiments/sim/collision_stage.hpp"
 #include "loom/experiments/sim/remesh_stage.hpp"
 #include "loom/experiments/sim/run_output.hpp"
@@ -38,35 +37,6 @@ core::json process_usage(std::chrono::steady_clock::time_point start) {
           {"cpu_utilisation", wall > 0 ? cpu / wall : 0.0},
           {"process_wall_s", wall}};
 }
-// The signal that asked the run to stop (0: none). The first SIGINT or SIGTERM lets the current
-// frame finish and the run stop cleanly; the handler then resets itself, so a second one ends the
-// process at once.
-volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
-
-// Installs the handlers for the duration of one `loom run` and restores the previous ones.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART | SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 // What a checkpoint must match to be resumed: the resolved scene without its end frame (a
 // resumed run may go further than the first one) and the options that change results.
 std::string run_context(const Scene& scene, bool uniform) {
@@ -74,14 +44,6 @@ std::string run_context(const Scene& scene, bool uniform) {
   j.erase("end_frame");
   j["uniform"] = uniform;
   return j.dump();
-}
-
-std::string read_binary(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot read " + path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
@@ -152,7 +114,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
         << sim.frame() << " are in " << output->dir() << "/frames)\n";
     return 1;
   };
-  StopSignals stop_signals;
+  StopSignals stop_signals(/*second_kills=*/true);  // the first SIGINT/SIGTERM ends the run after its frame
   try {
     remeshing.initialise(sim);
   } catch (const std::exception& e) {
@@ -160,7 +122,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   }
   if (!checkpoint.empty()) {
     try {
-      std::istringstream in(read_binary(checkpoint));
+      std::istringstream in(core::read_text_file(checkpoint));  // binary-safe on POSIX
       sim.read_checkpoint(in, context, checkpoint);
     } catch (const std::exception& e) {
       return fail("cannot resume", e);  // the message names the checkpoint file
@@ -203,7 +165,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     } catch (const std::exception& e) {
       return fail("simulation failed", e);
     }
-    const bool stopping = g_stop_signal != 0;
+    const bool stopping = StopSignals::requested() != 0;
     try {
       // Output: the frame's cloth and obstacle files, timed into the frame's telemetry (and its
       // wall time), then the checkpoint, so that a checkpoint never runs ahead of the frames.
@@ -222,9 +184,9 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     if (!quiet) progress.update(f);
     if (stopping) {
       if (!quiet) progress.finish();
-      const int sig = g_stop_signal;
+      const int sig = StopSignals::requested();
       write_run_summary(output->dir(), "", process_usage(started), /*interrupted=*/true);
-      err << "loom run: stopped by " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << " after frame " << t.frame
+      err << "loom run: stopped by " << StopSignals::name(sig) << " after frame " << t.frame
           << " of " << scene.end_frame << "; summary.json says \"completed\": false; continue with: loom run "
           << args.positional()[0] << " --out " << output->dir() << " --resume\n";
       return 128 + sig;

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "loom/core/obj_io.hpp"
+#include "loom/experiments/stop_signals.hpp"
 #include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/study/study.hpp"
 
@@ -82,11 +83,6 @@ pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_
   return pid;
 }
 
-// The signal that asked the study to stop (0: none): it passes SIGTERM on to its runs, waits
-// for them to stop at the end of their frames, and returns.
-volatile std::sig_atomic_t g_study_stop = 0;
-extern "C" void on_study_signal(int sig) { g_study_stop = sig; }
-
 }  // namespace
 
 std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const StudyOptions& opt,
@@ -122,27 +118,12 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
   }
 
   // SIGINT/SIGTERM: no new runs; the running ones get SIGTERM and stop at the end of a frame.
-  struct Handlers {
-    struct sigaction old_int {}, old_term {};
-    Handlers() {
-      g_study_stop = 0;
-      struct sigaction sa {};
-      sa.sa_handler = on_study_signal;
-      sigemptyset(&sa.sa_mask);
-      sa.sa_flags = SA_RESTART;
-      sigaction(SIGINT, &sa, &old_int);
-      sigaction(SIGTERM, &sa, &old_term);
-    }
-    ~Handlers() {
-      sigaction(SIGINT, &old_int, nullptr);
-      sigaction(SIGTERM, &old_term, nullptr);
-    }
-  } handlers;
+  StopSignals handlers(/*second_kills=*/false);
   bool stopping = false;
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   while ((next < todo.size() && !stopping) || !running.empty()) {
-    if (g_study_stop && !stopping) {
+    if (StopSignals::requested() && !stopping) {
       stopping = true;
       for (const auto& [pid, i] : running) kill(pid, SIGTERM);
     }
@@ -154,7 +135,7 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
     int status = 0;
     pid_t pid = 0;
     while ((pid = waitpid(-1, &status, WNOHANG)) == 0) {
-      if (g_study_stop && !stopping) break;
+      if (StopSignals::requested() && !stopping) break;
       if (opt.on_tick) opt.on_tick();
       usleep(static_cast<useconds_t>(opt.poll_interval_s * 1e6));
     }
@@ -172,7 +153,7 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
     if (progress) progress(statuses[i], done, total);
   }
   if (stopping)
-    throw Error(std::string("stopped by ") + (g_study_stop == SIGINT ? "SIGINT" : "SIGTERM") + " with " +
+    throw Error(std::string("stopped by ") + StopSignals::name(StopSignals::requested()) + " with " +
                 std::to_string(todo.size() - next) + " runs not started; the stopped runs say \"completed\": false "
                 "in their summary.json; run the same loom study command again to resume them");
   return statuses;

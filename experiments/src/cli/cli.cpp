@@ -92,7 +92,7 @@ const std::vector<Command>& commands() {
        "  --max-faces N    refuse a sphere of more triangles, 2 x segments x (rings - 1) (default 4000000)\n"
        "  --size X,Y,Z     box extents in m (default 1,1,1)\n"},
       {"run", "loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
-              "[--checkpoint-every K] [--format arcsim|loom] [--ignore-unsupported]",
+              "[--checkpoint-every K] [--vtk] [--format arcsim|loom] [--ignore-unsupported]",
        "simulate a scene with adaptive remeshing and collisions (--uniform: fixed mesh at size_min): DIR/config.json, "
        "DIR/frames/NNNNN.obj, obstacle_K_NNNNN.obj, DIR/telemetry.jsonl, DIR/summary.json, DIR/checkpoint.bin "
        "(exit 1 on a failure; SIGINT/SIGTERM stop after the current frame, exit 128 + signal)",
@@ -101,20 +101,47 @@ const std::vector<Command>& commands() {
        "  --overwrite            remove the run in DIR (other files stay) and start again\n"
        "  --resume               continue the run in DIR from its checkpoint, bit for bit (from frame 0 without one)\n"
        "  --checkpoint-every K   write DIR/checkpoint.bin every K frames (default 1; 0: only when stopped by a signal)\n"
+       "  --vtk                  also write ParaView files per frame: DIR/vtk/clothC_NNNNN.vtp, obstacleK_NNNNN.vtp,\n"
+       "                         clothC.pvd, obstacleK.pvd (fields: loom help export)\n"
        "  --frames N             simulate N frames (default: the scene's end_frame)\n"
        "  --uniform              no adaptive remeshing: a fixed mesh at size_min\n"
        "  --quiet                no progress bar\n"
        "  --format F             arcsim, loom or auto (default auto)\n"
        "  --ignore-unsupported   run an ARCSim scene despite unsupported features\n"
        "  --arcsim-collision-stiffness   keep ARCSim's collision stiffness\n"},
-      {"study", "loom study STUDY.json --out DIR [--jobs J] [--dry-run]",
-       "run a study's variants in parallel processes (resumable); writes summary.csv and summary.md", cmd_study,
-       "  --out DIR     the study folder (a rerun resumes it)\n"
-       "  --jobs J      variants run at once\n"
-       "  --dry-run     list the variants without running them\n"},
-      {"compare", "loom compare RUN_A RUN_B [--json]",
-       "compare two runs: vertices, time per frame, remeshing share, quality", cmd_compare,
-       "  --json   print the comparison as JSON\n"},
+      {"export", "loom export RUN_DIR --vtk [--out VTK_DIR] [--overwrite]",
+       "write an existing run as ParaView files (what loom run --vtk writes, but with frame-averaged velocities): "
+       "RUN_DIR/vtk/clothC_NNNNN.vtp and obstacleK_NNNNN.vtp (VTK XML PolyData) and one .pvd time series per object",
+       cmd_export,
+       "  --vtk           write VTK XML PolyData (.vtp) frames and .pvd collections (the only format)\n"
+       "  --out VTK_DIR   the folder to write (default RUN_DIR/vtk)\n"
+       "  --overwrite     replace the .vtp/.pvd files already in that folder (refused otherwise)\n"
+       "fields per face: material_size (sqrt(2A) of the material triangle, m), material_anisotropy (its shape's\n"
+       "  sigma1/sigma2), stretch_max, stretch_min (principal stretches world/material), min_angle_material_deg,\n"
+       "  min_angle_world_deg; loom run --vtk on remeshed cloths adds sizing_length_min, sizing_length_max (m) and\n"
+       "  sizing_anisotropy of the face's sizing tensor\n"
+       "fields per vertex: material_coordinates (m); velocity (loom run --vtk: the simulation's, m/s) or\n"
+       "  velocity_frame_average (loom export: frames store no velocities, so the world position minus that of the\n"
+       "  same material point in the previous frame, over the time between them; frame 0 uses the next frame)\n"
+       "obstacles: velocity_frame_average per vertex, from the scene's motion (config.json)\n"},
+      {"study", "loom study STUDY.json --out DIR [--jobs J] [--dry-run] [--backend local|slurm [--wait] | --collect]",
+       "run a study's variants in parallel processes or as one Slurm job array (resumable); writes summary.csv and "
+       "summary.md", cmd_study,
+       "  --out DIR         the study folder (a rerun resumes it)\n"
+       "  --jobs J          variants run at once (Slurm: array tasks at once, --array=...%J; default no limit)\n"
+       "  --dry-run         list the variants without running them\n"
+       "  --backend B       local (default): child processes here; slurm: submit the runs not completed as one\n"
+       "                    job array (sbatch), DIR/slurm/ holds the script and manifest; again when all finished:\n"
+       "                    nothing submitted, the summary written\n"
+       "  --collect         gather finished Slurm runs into the summary; the others are listed (exit 1)\n"
+       "  --wait            with --backend slurm: wait for the array, then collect\n"},
+      {"compare", "loom compare RUN_A RUN_B [--json] [--distance [--frames K,...]]",
+       "compare two runs: vertices, time per frame, remeshing share, quality; --distance: Hausdorff and mean "
+       "distance between the cloth surfaces", cmd_compare,
+       "  --json         print the comparison as JSON\n"
+       "  --distance     per shared frame and cloth: symmetric Hausdorff distance (exact, certified to 1e-6 of\n"
+       "                 the bounding-box diagonal) and area-weighted mean distance, and their maxima over frames\n"
+       "  --frames K,... only these frames (each must exist in both runs)\n"},
       {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--relax] [--max-faces N] [--json]",
        "remesh statically to an analytic size field (SPEC: h | hx,hy,deg | graded:h0,h1[,x0,x1])", cmd_remesh,
        "  --size SPEC   h, hx,hy,deg or graded:h0,h1[,x0,x1] (sizes in m)\n"

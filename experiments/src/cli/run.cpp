@@ -1,6 +1,6 @@
 // loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume]
-// [--checkpoint-every K]: the adaptive simulation loop, checkpointed and resumable; SIGINT and
-// SIGTERM stop it at the end of the current frame.
+// [--checkpoint-every K] [--vtk]: the adaptive simulation loop, checkpointed and resumable; SIGINT
+// and SIGTERM stop it at the end of the current frame. --vtk adds DIR/vtk/ (export/vtk_series.hpp).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -13,6 +13,7 @@
 #include "loom/core/format.hpp"
 #include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
+#include "loom/experiments/export/vtk_series.hpp"
 #include "loom/experiments/progress.hpp"
 #include "loom/experiments/scene.hpp"
 #include "loom/experiments/stop_signals.hpp"
@@ -52,10 +53,10 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   const auto started = std::chrono::steady_clock::now();
   Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}, {"format", true},
                    {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}, {"overwrite", false},
-                   {"resume", false}, {"checkpoint-every", true}});
+                   {"resume", false}, {"checkpoint-every", true}, {"vtk", false}});
   if (args.positional().size() != 1 || !args.has("out"))
     throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
-                "[--checkpoint-every K] [--format arcsim|loom] [--ignore-unsupported]");
+                "[--checkpoint-every K] [--vtk] [--format arcsim|loom] [--ignore-unsupported]");
   if (args.has("overwrite") && args.has("resume"))
     throw Error("--overwrite and --resume exclude each other: --overwrite clears DIR and starts again, --resume "
                 "continues the run in DIR");
@@ -88,6 +89,15 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
       out_dir, args.has("resume") ? RunDirPolicy::resume : args.has("overwrite") ? RunDirPolicy::overwrite : RunDirPolicy::fresh);
   const std::string context = run_context(scene, uniform);
   std::optional<RunOutput> output;
+  // --vtk: DIR/vtk/, written with each frame's files; sizing fields where the cloth is remeshed.
+  std::optional<vtk::VtkSeries> paraview;
+  auto write_vtk = [&](int frame, double t, double t_prev) {
+    if (!paraview) return;
+    std::vector<vtk::ClothFrame> cloths;
+    for (int c = 0; c < sim.num_cloths(); ++c)
+      cloths.push_back(vtk::cloth_frame(sim.mesh(c), scene.cloths[c].remesh.enabled && !uniform));
+    paraview->write_frame(frame, t, cloths, vtk::obstacle_frames(collisions.obstacles(), t, t_prev, scene.frame_time));
+  };
   if (checkpoint.empty()) {
     if (args.has("resume")) out << "loom run: --resume: no checkpoint in " << out_dir << "; starting at frame 0\n";
     output.emplace(out_dir, scene);
@@ -132,6 +142,12 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
                   ", beyond the last frame asked for (" + std::to_string(scene.end_frame) + "); give --frames " +
                   std::to_string(sim.frame()) + " or more");
     output.emplace(out_dir, scene, sim.frame());
+    // The ParaView collections then list the frames up to the checkpoint, with or without --vtk now.
+    if (args.has("vtk") || vtk::has_series(out_dir)) {
+      paraview.emplace(out_dir + "/vtk", sim.num_cloths(), collisions.obstacles().size());
+      paraview->restore(vtk::read_frame_times(out_dir), sim.frame());
+      if (!args.has("vtk")) paraview.reset();
+    }
     out << "loom run: resuming " << out_dir << " from frame " << sim.frame() << " (time " << num(sim.time())
         << " s)\n";
   }
@@ -147,11 +163,13 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   });
   if (checkpoint.empty()) {
     try {
+      if (args.has("vtk")) paraview.emplace(out_dir + "/vtk", sim.num_cloths(), collisions.obstacles().size());
       FrameTelemetry first = sim.snapshot();
       collisions.count_penetrations(sim, 0.0);
       first.extra = sim.telemetry_extra();
       output->write_frame(sim, first);
       collisions.obstacles().write_frame(output->dir(), 0, 0.0);
+      write_vtk(0, 0.0, 0.0);
       if (checkpoint_every > 0) output->write_checkpoint(sim, context);
     } catch (const std::exception& e) {
       return fail("writing frame 0 failed", e);
@@ -160,6 +178,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
 
   for (int f = sim.frame() + 1; f <= scene.end_frame; ++f) {
     FrameTelemetry t;
+    const double previous_time = sim.time();
     try {
       t = sim.advance_frame();
     } catch (const std::exception& e) {
@@ -172,6 +191,7 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
       const auto t_out = std::chrono::steady_clock::now();
       output->write_meshes(sim, t.frame);
       collisions.obstacles().write_frame(output->dir(), t.frame, t.time);
+      write_vtk(t.frame, t.time, previous_time);
       const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count();
       t.phases.emplace_back("output", out_s);
       t.wall_s += out_s;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <ostream>
 
 #include "loom/core/errors.hpp"
@@ -13,6 +14,8 @@
 #include "loom/experiments/study/study.hpp"
 #include "loom/experiments/study/study_plots.hpp"
 #include "loom/experiments/progress.hpp"
+#include "study_slurm.hpp"
+#include "compare_distance.hpp"
 
 namespace loom::experiments {
 
@@ -27,10 +30,17 @@ std::string self_exe() {
 }
 }  // namespace
 
+void write_study_outputs(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir, std::ostream& out) {
+  write_study_summary(statuses, out_dir);
+  const StudyPlotsResult plots = write_study_plots(statuses, out_dir);
+  out << "plots: " << plots.written.size() << " PNG files in " << (fs::path(out_dir) / "plots").string() << "\n";
+  for (const auto& m : plots.missing) out << "  not plotted: " << m << "\n";
+}
+
 int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"out", true}, {"jobs", true}, {"dry-run", false}});
+  Args args(argv, {{"out", true}, {"jobs", true}, {"dry-run", false}, {"backend", true}, {"collect", false}, {"wait", false}});
   if (args.positional().size() != 1 || !args.has("out"))
-    throw Error("usage: loom study STUDY.json --out DIR [--jobs J] [--dry-run]");
+    throw Error("usage: loom study STUDY.json --out DIR [--jobs J] [--dry-run] [--backend local|slurm] [--collect] [--wait]");
   const std::string path = args.positional()[0];
   StudySpec spec = load_study(path);
   std::vector<StudyRun> runs = expand_study(spec, fs::path(path).parent_path().string());
@@ -38,6 +48,8 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     for (const auto& r : runs) out << r.id << (r.uniform ? " (uniform)" : "") << "\n";
     return 0;
   }
+  if (args.has("backend") || args.has("collect") || args.has("wait"))
+    if (auto code = cmd_study_slurm(path, spec, runs, args, self_exe(), out, err)) return *code;
   StudyOptions opt;
   opt.out_dir = args.get("out");
   opt.jobs = static_cast<int>(args.get_int("jobs", 1));
@@ -67,10 +79,7 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   });
   progress.update(frames_done() - already);
   progress.finish();
-  write_study_summary(statuses, opt.out_dir);
-  const StudyPlotsResult plots = write_study_plots(statuses, opt.out_dir);
-  out << "plots: " << plots.written.size() << " PNG files in " << (out_dir / "plots").string() << "\n";
-  for (const auto& m : plots.missing) out << "  not plotted: " << m << "\n";
+  write_study_outputs(statuses, opt.out_dir, out);
   int failed = 0;
   for (const auto& s : statuses) failed += s.exit_code != 0;
   out << "study: " << statuses.size() << " runs, " << failed << " failed; summary in "
@@ -80,10 +89,15 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
 }
 
 int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"json", false}});
-  if (args.positional().size() != 2) throw Error("usage: loom compare RUN_A RUN_B [--json]");
+  Args args(argv, {{"json", false}, {"distance", false}, {"frames", true}});
+  if (args.positional().size() != 2) throw Error("usage: loom compare RUN_A RUN_B [--json] [--distance [--frames K,...]]");
+  if (args.has("frames") && !args.has("distance")) throw Error("--frames needs --distance");
   const std::string a_dir = args.positional()[0], b_dir = args.positional()[1];
   core::json a = load_run_summary(a_dir), b = load_run_summary(b_dir);
+  std::optional<analysis::RunDistance> distance;
+  if (args.has("distance"))
+    distance = analysis::run_distance(a_dir, b_dir, args.has("frames") ? parse_frame_list(args.get("frames"), "frames")
+                                                                        : std::vector<int>{});
   // A run that was interrupted, killed or is still running has fewer frames than its scene asks
   // for: say so, and mark it in the JSON, rather than compare it silently.
   for (auto [dir, s] : {std::pair<const std::string&, core::json&>{a_dir, a}, {b_dir, b}}) {
@@ -122,6 +136,7 @@ int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::os
   if (args.has("json")) {
     core::json j;
     for (const auto& r : rows) j[r.label] = {{"a", value(a, r)}, {"b", value(b, r)}};
+    if (distance) j["distance"] = analysis::to_json(*distance);
     out << j.dump(2) << "\n";
     return 0;
   }
@@ -140,6 +155,7 @@ int cmd_compare(const std::vector<std::string>& argv, std::ostream& out, std::os
     if (va.is_number() && vb.is_number() && vb.get<double>() != 0.0) ratio = fmt(va.get<double>() / vb.get<double>());
     out << std::setw(24) << r.label << std::setw(16) << fmt(va) << std::setw(16) << fmt(vb) << ratio << "\n";
   }
+  if (distance) print_distance_table(*distance, out);
   return 0;
 }
 

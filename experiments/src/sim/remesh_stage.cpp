@@ -5,6 +5,7 @@
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/core/material_grid.hpp"
 #include "loom/experiments/sim/mesh_obstacle_query.hpp"
 #include "loom/remesh/quality.hpp"
 #include "loom/remesh/remesher.hpp"
@@ -17,71 +18,22 @@ namespace loom::experiments {
 
 namespace {
 
-// The pre-remesh cloth located by material point (METHOD.md §3 separation): a uniform grid over
-// material space whose cells list the faces whose u-box overlaps them.
-class MaterialGrid {
- public:
-  explicit MaterialGrid(const physics::State& s) : s_(s) {
-    const int m = s.num_faces();
-    if (m == 0) return;
-    lo_ = s.u.colwise().minCoeff().transpose();
-    const Eigen::Vector2d hi = s.u.colwise().maxCoeff().transpose();
-    // About one face per cell: sqrt(m) cells along each side.
-    const int side = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(m))));
-    dims_ = {side, side};
-    for (int k = 0; k < 2; ++k) cell_[k] = hi[k] > lo_[k] ? (hi[k] - lo_[k]) / side : 1.0;
-    cells_.assign(static_cast<std::size_t>(side) * side, {});
-    for (int f = 0; f < m; ++f) {
-      Eigen::Vector2d a = s.u.row(s.faces(f, 0)).transpose(), b = a;
-      for (int k = 1; k < 3; ++k) {
-        a = a.cwiseMin(s.u.row(s.faces(f, k)).transpose());
-        b = b.cwiseMax(s.u.row(s.faces(f, k)).transpose());
-      }
-      const auto c0 = cell_of(a), c1 = cell_of(b);
-      for (int i = c0[0]; i <= c1[0]; ++i)
-        for (int j = c0[1]; j <= c1[1]; ++j) cells_[i * dims_[1] + j].push_back(f);
-    }
-  }
-  // The face of the cell containing u with the largest smallest barycentric weight (the
-  // containing face when there is one): its interpolated world position and unit normal.
-  bool locate(const Eigen::Vector2d& u, Eigen::Vector3d& x, Eigen::Vector3d& n) const {
-    if (cells_.empty()) return false;
-    const auto c = cell_of(u);
-    int best = -1;
-    double best_min = 0;
-    Eigen::Vector3d best_w;
-    for (int f : cells_[c[0] * dims_[1] + c[1]]) {
-      const Eigen::Vector2d a = s_.u.row(s_.faces(f, 0)).transpose();
-      const Eigen::Vector2d e0 = s_.u.row(s_.faces(f, 1)).transpose() - a, e1 = s_.u.row(s_.faces(f, 2)).transpose() - a;
-      const double det = e0.x() * e1.y() - e0.y() * e1.x();
-      if (det == 0) continue;
-      const Eigen::Vector2d d = u - a;
-      const double w1 = (d.x() * e1.y() - d.y() * e1.x()) / det, w2 = (e0.x() * d.y() - e0.y() * d.x()) / det;
-      const Eigen::Vector3d w(1 - w1 - w2, w1, w2);
-      if (best < 0 || w.minCoeff() > best_min) best = f, best_min = w.minCoeff(), best_w = w;
-    }
-    if (best < 0) return false;
-    const Eigen::Vector3d p0 = s_.x.row(s_.faces(best, 0)).transpose(), p1 = s_.x.row(s_.faces(best, 1)).transpose(),
-                          p2 = s_.x.row(s_.faces(best, 2)).transpose();
-    x = best_w[0] * p0 + best_w[1] * p1 + best_w[2] * p2;
-    n = (p1 - p0).cross(p2 - p0);
-    if (!(n.norm() > 0)) return false;
-    n.normalize();
-    return true;
-  }
-
- private:
-  std::array<int, 2> cell_of(const Eigen::Vector2d& u) const {
-    std::array<int, 2> c;
-    for (int k = 0; k < 2; ++k)
-      c[k] = std::clamp(static_cast<int>(std::floor((u[k] - lo_[k]) / cell_[k])), 0, dims_[k] - 1);
-    return c;
-  }
-  const physics::State& s_;
-  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), cell_ = Eigen::Vector2d::Ones();
-  std::array<int, 2> dims_{{1, 1}};
-  std::vector<std::vector<int>> cells_;
-};
+// The pre-remesh cloth located by material point (METHOD.md §3 separation): the face of the
+// material grid's cell with the largest smallest barycentric weight (the containing face when
+// there is one), its interpolated world position and unit normal.
+bool locate_before(const core::MaterialGrid& grid, const physics::State& s, const Eigen::Vector2d& u,
+                   Eigen::Vector3d& x, Eigen::Vector3d& n) {
+  Eigen::Vector3d w;
+  const int f = grid.best_in_cell(u, w);
+  if (f < 0) return false;
+  const Eigen::Vector3d p0 = s.x.row(s.faces(f, 0)).transpose(), p1 = s.x.row(s.faces(f, 1)).transpose(),
+                        p2 = s.x.row(s.faces(f, 2)).transpose();
+  x = w[0] * p0 + w[1] * p1 + w[2] * p2;
+  n = (p1 - p0).cross(p2 - p0);
+  if (!(n.norm() > 0)) return false;
+  n.normalize();
+  return true;
+}
 
 // Runs one remesh of cloth c; its RemeshError (a refused estimate, a loop at its bound, a
 // non-finite field) names the cloth.
@@ -169,9 +121,11 @@ bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   params.rounds = scene_.collision.separation_rounds;
   std::vector<physics::response::SeparationObstacle> obstacles;
   for (int k = 0; k < obstacles_.size(); ++k) obstacles.push_back({obstacles_.positions(k, t), obstacles_.triangles(k)});
-  const MaterialGrid grid(before);
-  const physics::response::PreRemeshLookup lookup = [&grid](const Eigen::Vector2d& u, Eigen::Vector3d& x,
-                                                            Eigen::Vector3d& n) { return grid.locate(u, x, n); };
+  const core::MaterialGrid grid(before.u, before.faces);
+  const physics::response::PreRemeshLookup lookup = [&grid, &before](const Eigen::Vector2d& u, Eigen::Vector3d& x,
+                                                                     Eigen::Vector3d& n) {
+    return locate_before(grid, before, u, x, n);
+  };
   const core::MatX3 start = s.x;
   physics::response::SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
   physics::response::SeparationReport r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);

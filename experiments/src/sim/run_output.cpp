@@ -20,7 +20,7 @@ namespace {
 bool is_run_output(const fs::path& entry) {
   const std::string name = entry.filename().string();
   for (const char* known : {"config.json", "telemetry.jsonl", "frames", "summary.json", "error.txt",
-                            "checkpoint.bin", "render"})
+                            "checkpoint.bin", "render", "vtk"})
     if (name == known) return true;
   return name.rfind("last_good", 0) == 0 || (entry.extension() == ".tmp" && is_run_output(entry.stem()));
 }
@@ -98,8 +98,8 @@ RunOutput::RunOutput(const std::string& dir, const Scene& scene, int resume_fram
     in.close();
     core::write_file_atomic(tel.string(), kept);
     for (const char* stale : {"summary.json", "error.txt"}) fs::remove(fs::path(dir) / stale, ec);
-    for (const fs::path& folder : {fs::path(dir), fs::path(dir) / "frames"})
-      for (const auto& e : fs::directory_iterator(folder)) {
+    for (const fs::path& folder : {fs::path(dir), fs::path(dir) / "frames", fs::path(dir) / "vtk"})
+      for (const auto& e : fs::directory_iterator(folder, ec)) {  // vtk/ (ParaView files) may be absent
         const std::string name = e.path().filename().string();
         const bool later_frame = folder != fs::path(dir) && frame_of(name) > resume_frame;
         const bool leftover = name.rfind("last_good", 0) == 0 || e.path().extension() == ".tmp";

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <algorithm>
+#include <array>
 #include <map>
 
 #include "loom/core/errors.hpp"
@@ -11,6 +12,7 @@
 #include "loom/experiments/plot/telemetry_plots.hpp"
 #include "loom/experiments/render/png.hpp"
 #include "loom/experiments/render/run_dir.hpp"
+#include "loom/experiments/study/run_summary.hpp"
 #include "loom/remesh/quality.hpp"
 
 namespace loom::experiments {
@@ -25,6 +27,61 @@ double min_angle_of(const P& a, const P& b, const P& c, double area) {
   remesh::triangle_quality({(b - c).squaredNorm(), (c - a).squaredNorm(), (a - b).squaredNorm()}, area, angle,
                            aspect);
   return angle;
+}
+
+// Per scene with distances (DIR/runs/<id>/distance.json): the Hausdorff and mean distance to the
+// reference variant against the median wall time per frame, one point per run (the reference at
+// 0), so a sweep shows its accuracy / cost trade-off: <scene>_distance_vs_time.png.
+void write_distance_plots(const std::vector<StudyRunStatus>& statuses, const fs::path& out_dir, StudyPlotsResult& result) {
+  std::vector<std::string> scenes;
+  std::map<std::string, std::vector<std::array<double, 3>>> points;  // scene -> (time, hausdorff, mean)
+  std::map<std::string, std::string> reference_of;
+  std::map<std::string, bool> is_reference;
+  for (const auto& st : statuses)
+    if (!st.run.distance_reference.empty()) is_reference[st.run.distance_reference] = true;
+  for (const auto& st : statuses) {
+    const fs::path dir = out_dir / "runs" / st.run.id;
+    const std::string scene = fs::path(st.run.scene_file).stem().string();
+    const bool ref = is_reference.count(st.run.id) > 0;
+    if (st.run.distance_reference.empty() && !ref) continue;
+    try {
+      const core::json summary = load_run_summary(dir.string());
+      if (!summary.contains("s_per_frame_median") || !summary["s_per_frame_median"].is_number()) continue;
+      const double t = summary["s_per_frame_median"].get<double>();
+      double h = 0, m = 0;
+      if (!ref) {
+        if (!fs::exists(dir / "distance.json")) continue;
+        const core::json d = core::read_json_file((dir / "distance.json").string());
+        if (d.value("reference", "") != st.run.distance_reference) continue;
+        h = d["distance"]["hausdorff_max"].get<double>(), m = d["distance"]["mean_max"].get<double>();
+        const std::string ref_id = d["reference"].get<std::string>();
+        reference_of[scene] = ref_id.rfind(scene + "__", 0) == 0 ? ref_id.substr(scene.size() + 2) : ref_id;
+      }
+      if (!points.count(scene)) scenes.push_back(scene);
+      points[scene].push_back({t, h, m});
+    } catch (const std::exception& e) {
+      result.missing.push_back(st.run.id + ": distance plot: " + e.what());
+    }
+  }
+  for (const auto& scene : scenes) {
+    auto& pts = points[scene];
+    if (pts.size() < 2 || !reference_of.count(scene)) continue;
+    std::sort(pts.begin(), pts.end());
+    plot::Series hausdorff{"Hausdorff distance (max over frames)", {}, {}}, mean{"mean distance (max over frames)", {}, {}};
+    for (const auto& p : pts)
+      hausdorff.x.push_back(p[0]), hausdorff.y.push_back(p[1]), mean.x.push_back(p[0]), mean.y.push_back(p[2]);
+    plot::PlotStyle style;
+    style.title = scene + ": distance to " + reference_of[scene] + " against time";
+    style.x_label = "wall time per frame (s, median)";
+    style.y_label = "distance (m)";
+    const std::string path = (out_dir / "plots" / (scene + "_distance_vs_time.png")).string();
+    try {
+      render::write_png(plot::line_plot({hausdorff, mean}, style), path);
+      result.written.push_back(path);
+    } catch (const Error& e) {
+      result.missing.push_back(scene + ": distance plot: " + e.what());
+    }
+  }
 }
 
 }  // namespace
@@ -127,6 +184,7 @@ StudyPlotsResult write_study_plots(const std::vector<StudyRunStatus>& statuses, 
       result.missing.push_back(scene + ": " + e.what());
     }
   }
+  write_distance_plots(statuses, out_dir, result);
   return result;
 }
 

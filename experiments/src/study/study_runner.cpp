@@ -16,6 +16,7 @@
 
 #include "loom/core/obj_io.hpp"
 #include "loom/experiments/stop_signals.hpp"
+#include "loom/experiments/study/run_plan.hpp"
 #include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/study/study.hpp"
 
@@ -27,22 +28,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Starts `loom run` for one variant: output to DIR/log.txt, no input. `--resume` continues a
 // variant an earlier study left unfinished (or starts it afresh); `restart` (a failed run, or
 // another scene in the folder) starts it again with --overwrite. The child is tied to this
 // process: it receives SIGTERM when the study process dies, however it dies, and then stops at
 // the end of its frame with "completed": false, to be resumed by the next `loom study`.
 pid_t spawn_run(const StudyRun& r, const fs::path& dir, const std::string& loom_exe, bool restart) {
-  std::vector<std::string> args = {loom_exe, "run", (dir / "scene.json").string(), "--out", dir.string(),
-                                   restart ? "--overwrite" : "--resume"};
-  if (r.uniform) args.push_back("--uniform");
+  std::vector<std::string> args = run_arguments(r, dir.string(), loom_exe, restart);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -95,25 +87,15 @@ std::vector<StudyRunStatus> run_study(const std::vector<StudyRun>& runs, const S
   int done = 0;
   const int total = static_cast<int>(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    statuses[i].run = runs[i];
-    fs::path dir = fs::path(opt.out_dir) / "runs" / runs[i].id;
-    std::string scene_text = runs[i].scene.dump(2) + "\n";
     // Skipped: the same scene completed. A failed run runs again from the start; an interrupted
     // or killed one (or one of another scene) is continued or restarted by `loom run --resume`.
-    const bool same_scene = fs::exists(dir / "scene.json") && read_file(dir / "scene.json") == scene_text;
-    const core::json previous =
-        fs::exists(dir / "summary.json") ? core::read_json_file((dir / "summary.json").string()) : core::json::object();
-    const bool finished = same_scene && previous.value("status", "") == "completed";
-    statuses[i].restart = !same_scene || previous.value("status", "") == "failed";
-    if (finished) {
-      statuses[i].skipped = true;
+    statuses[i] = plan_run(runs[i], opt.out_dir);
+    if (statuses[i].skipped) {
       ++done;
       if (progress) progress(statuses[i], done, total);
       continue;
     }
-    fs::create_directories(dir);
-    fs::remove(dir / "summary.json");
-    core::write_file_atomic((dir / "scene.json").string(), scene_text);
+    prepare_run_folder(runs[i], opt.out_dir);
     todo.push_back(i);
   }
 
@@ -251,9 +233,11 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
   csv << "variant,scene,status";
   md << "| variant | scene | status";
   for (const auto& c : columns()) csv << ',' << c.header, md << " | " << c.header;
+  const StudyDistanceTable distances = study_distance_table(statuses, out_dir);
+  for (const auto& h : distances.headers) csv << ',' << h, md << " | " << h;
   csv << '\n';
   md << " |\n|---|---|---";
-  for (std::size_t i = 0; i < columns().size(); ++i) md << "|---";
+  for (std::size_t i = 0; i < columns().size() + distances.headers.size(); ++i) md << "|---";
   md << "|\n";
   std::vector<core::json> summaries;
   summaries.reserve(statuses.size());
@@ -266,6 +250,7 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
     } catch (const Error&) {
       if (st.exit_code == 0) status = "no telemetry";
     }
+    if (!st.state.empty()) status = st.state;
     std::string scene = fs::path(st.run.scene_file).stem().string();
     csv << st.run.variant << ',' << scene << ',' << status;
     md << "| " << st.run.variant << " | " << scene << " | " << status;
@@ -274,10 +259,13 @@ void write_study_summary(const std::vector<StudyRunStatus>& statuses, const std:
       csv << ',' << v;
       md << " | " << v;
     }
+    if (!distances.headers.empty())
+      for (const auto& v : distances.cells[summaries.size() - 1]) csv << ',' << v, md << " | " << v;
     csv << '\n';
     md << " |\n";
   }
   write_repeat_medians(statuses, summaries, md);
+  for (const auto& note : distances.notes) md << "\ndistance not computed: " << note << "\n";
   core::write_file_atomic((fs::path(out_dir) / "summary.csv").string(), csv.str());
   core::write_file_atomic((fs::path(out_dir) / "summary.md").string(), md.str());
 }

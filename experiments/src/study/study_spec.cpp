@@ -77,6 +77,7 @@ std::vector<StudyRun> expand_study(const StudySpec& spec, const std::string& stu
       for (const auto& value : sw.values) variants.push_back({leaf + "=" + value_label(value), {{sw.key, value}}, false});
     }
 
+    const std::size_t first_run = runs.size();
     for (const auto& v : variants)
       for (int rep = 1; rep <= spec.repeat; ++rep) {
       check_name(v.name);
@@ -106,6 +107,7 @@ std::vector<StudyRun> expand_study(const StudySpec& spec, const std::string& stu
       if (!ids.insert(r.id).second) throw ConfigError("variants", "two variants are named '" + r.id + "'");
       runs.push_back(std::move(r));
       }
+    assign_distance_references(spec.distance, stem, runs, first_run);
   }
   return runs;
 }

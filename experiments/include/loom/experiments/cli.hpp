@@ -55,6 +55,7 @@ int cmd_fuzz(const std::vector<std::string>& args, std::ostream& out, std::ostre
 int cmd_render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_ccd(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int cmd_convert(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int cmd_export(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 // Scene-format flags shared by run, validate and convert (src/cli/convert.cpp):
 // --format arcsim|loom|auto, --ignore-unsupported, --frames (an endless ARCSim scene's length).

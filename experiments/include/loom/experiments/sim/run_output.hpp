@@ -3,7 +3,8 @@
 // (cloth 0; further cloths NNNNN_clothK.obj; vt = material coordinates / uv_scale),
 // DIR/telemetry.jsonl (one FrameTelemetry JSON object per line) and, after a failure,
 // DIR/last_good.obj (the last state that stepped without error) and DIR/error.txt;
-// DIR/checkpoint.bin, the exact state after the last checkpointed frame (`--resume`).
+// DIR/checkpoint.bin, the exact state after the last checkpointed frame (`--resume`); with
+// `loom run --vtk`, DIR/vtk/ (ParaView files, export/vtk_series.hpp).
 // CGAL-free header.
 #include <fstream>
 #include <string>
@@ -13,7 +14,7 @@
 namespace loom::experiments {
 
 // What `loom run` may do with an output folder that already holds a run's outputs (config.json,
-// telemetry.jsonl, frames/, summary.json, error.txt, checkpoint.bin, render/, last_good*.obj).
+// telemetry.jsonl, frames/, summary.json, error.txt, checkpoint.bin, render/, vtk/, last_good*.obj).
 // Other files in the folder (a scene, a log) are never touched.
 enum class RunDirPolicy {
   fresh,      // refuse a folder that holds run outputs
@@ -29,7 +30,7 @@ class RunOutput {
  public:
   // Creates DIR and DIR/frames, writes config.json, truncates telemetry.jsonl. With
   // `resume_frame` >= 0 (continuing a run from its checkpoint of that frame) it instead keeps the
-  // telemetry of frames 0..resume_frame and removes every later frame file, summary.json,
+  // telemetry of frames 0..resume_frame and removes every later frame file (frames/, vtk/), summary.json,
   // error.txt, last_good*.obj and temporary files, then appends. Throws loom::Error when the
   // folder cannot be written.
   RunOutput(const std::string& dir, const Scene& resolved_scene, int resume_frame = -1);

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "loom/core/params_io.hpp"
+#include "loom/experiments/study/slurm_spec.hpp"
+#include "loom/experiments/study/study_distance.hpp"
 
 namespace loom::experiments {
 
@@ -33,6 +35,8 @@ struct StudySpec {
   int repeat = 1;                   // runs of every variant (timings: medians over repeats)
   std::vector<VariantSpec> variants;
   std::vector<SweepSpec> sweeps;
+  SlurmSpec slurm;  // resources for --backend slurm
+  DistanceSpec distance;  // distances to a reference variant, computed when the study is summarised
 };
 
 // One concrete run of a study.
@@ -43,6 +47,8 @@ struct StudyRun {
   core::json scene;        // the variant's scene (mesh paths absolute)
   bool uniform = false;
   std::string base_variant;  // the variant before its repeat suffix ("-r2"); = variant when repeat is 1
+  std::string distance_reference;   // id of the run this one is compared with ("" : none)
+  std::vector<int> distance_frames;  // DistanceSpec::frames
 };
 
 template <class V>
@@ -70,6 +76,8 @@ void visit(V& v, StudySpec& s) {
   v.field("repeat", s.repeat, core::Range::closed(1, 100), "", "runs of every variant (timing medians)");
   v.list("variants", s.variants, "explicit variants");
   v.list("sweeps", s.sweeps, "parameter sweeps");
+  v.object("slurm", s.slurm, "Slurm resources for loom study --backend slurm");
+  v.object("distance", s.distance, "distances of every run to a reference variant of its scene");
   v.check(!s.scenes.empty() || !V::reading, "scenes", "a study needs at least one scene");
 }
 
@@ -92,6 +100,7 @@ struct StudyRunStatus {
   bool skipped = false;  // completed in an earlier invocation
   bool restart = false;  // run again from frame 0 (it failed before, or the folder held another scene)
   int exit_code = 0;
+  std::string state;  // when set, the summary's status instead of ok/failed (Slurm: "pending", "running", ...)
 };
 
 // Runs every run not already completed (DIR/runs/<id>/summary.json with status "completed" and

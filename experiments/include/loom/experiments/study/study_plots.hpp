@@ -2,7 +2,8 @@
 // A study's plots, written to DIR/plots/ as PNG: per scene, faces over simulated time and wall
 // time per frame with one series per variant; per run, a histogram of the per-triangle minimum
 // angle of its last frame in material and world space (the remesher's quality as the physics
-// sees it); over all runs, wall time per frame against vertices (time_vs_vertices.png). Runs without telemetry or frames are left out and named in the result.
+// sees it); over all runs, wall time per frame against vertices (time_vs_vertices.png); per scene with distances
+// to a reference (study_distance.hpp), distance against wall time per frame (<scene>_distance_vs_time.png). Runs without telemetry or frames are left out and named in the result.
 #include <string>
 #include <vector>
 

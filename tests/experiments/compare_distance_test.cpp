@@ -156,12 +156,13 @@ TEST(StudyDistance, SummaryColumnsAndPlot) {
   std::ifstream csv(dir + "/out/summary.csv");
   std::string header, base, up;
   std::getline(csv, header), std::getline(csv, base), std::getline(csv, up);
-  EXPECT_NE(header.find(",hausdorff_max,mean_distance_max,hausdorff_f1,hausdorff_f40"), std::string::npos) << header;
+  EXPECT_NE(header.find(",speedup,hausdorff_max,mean_distance_max,hausdorff_f1,hausdorff_f40"), std::string::npos) << header;
   auto ends_with = [](const std::string& s, const std::string& end) {
     return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
   };
-  EXPECT_TRUE(ends_with(base, ",,,,")) << base;  // the reference itself
+  EXPECT_TRUE(ends_with(base, ",,,,,")) << base;  // the reference itself
   EXPECT_TRUE(ends_with(up, ",0.1,0.1,0.1,0.1")) << up;
+  EXPECT_FALSE(ends_with(up, ",,0.1,0.1,0.1,0.1")) << "a speed-up against the reference: " << up;
   const json d = loom::core::read_json_file(dir + "/out/runs/free_fall__up/distance.json");
   EXPECT_EQ(d["reference"], "free_fall__baseline");
   EXPECT_EQ(d["frames"], json::array({1, 2}));
@@ -171,15 +172,16 @@ TEST(StudyDistance, SummaryColumnsAndPlot) {
 TEST(StudyDistance, TableClampsFramesAndNamesRunsItCannotCompare) {
   // Hand-made run folders: ref and near (0.2 m above ref) with frames 0 and 1, and a failed run.
   const std::string out = loom::test::temp_dir();
-  auto write_run = [&](const std::string& id, double z) {
+  auto write_run = [&](const std::string& id, double z, double s_per_frame) {
     fs::create_directories(out + "/runs/" + id + "/frames");
+    std::ofstream(out + "/runs/" + id + "/summary.json") << R"({"s_per_frame_median": )" << s_per_frame << "}\n";
     for (int f = 0; f < 2; ++f) {
       std::ofstream o(out + "/runs/" + id + "/frames/0000" + std::to_string(f) + ".obj");
       o << "v 0 0 " << z << "\nv 1 0 " << z << "\nv 1 1 " << z << "\nv 0 1 " << z << "\nf 1 2 3\nf 1 3 4\n";
     }
   };
-  write_run("s__ref", 0.0);
-  write_run("s__near", 0.2);
+  write_run("s__ref", 0.0, 2.0);
+  write_run("s__near", 0.2, 0.5);
   std::vector<loom::experiments::StudyRunStatus> st(3);
   const char* ids[] = {"s__ref", "s__near", "s__broken"};
   for (int i = 0; i < 3; ++i) {
@@ -189,11 +191,12 @@ TEST(StudyDistance, TableClampsFramesAndNamesRunsItCannotCompare) {
   }
   st[2].exit_code = 1;
   const auto t = loom::experiments::study_distance_table(st, out);
-  ASSERT_EQ(t.headers, (std::vector<std::string>{"hausdorff_max", "mean_distance_max", "hausdorff_f0", "hausdorff_f7"}));
+  ASSERT_EQ(t.headers, (std::vector<std::string>{"speedup", "hausdorff_max", "mean_distance_max", "hausdorff_f0",
+                                                 "hausdorff_f7"}));
   ASSERT_EQ(t.cells.size(), 3u);
-  EXPECT_EQ(t.cells[0], std::vector<std::string>(4));  // the reference
-  EXPECT_EQ(t.cells[1], (std::vector<std::string>{"0.2", "0.2", "0.2", "0.2"}));
-  EXPECT_EQ(t.cells[2], std::vector<std::string>(4));
+  EXPECT_EQ(t.cells[0], std::vector<std::string>(5));  // the reference
+  EXPECT_EQ(t.cells[1], (std::vector<std::string>{"4", "0.2", "0.2", "0.2", "0.2"}));  // 2 s / 0.5 s per frame
+  EXPECT_EQ(t.cells[2], std::vector<std::string>(5));
   ASSERT_EQ(t.notes.size(), 1u);
   EXPECT_EQ(t.notes[0], "s__broken: the run did not finish");
   const json d = loom::core::read_json_file(out + "/runs/s__near/distance.json");

@@ -122,7 +122,7 @@ TEST(Study, RepeatsAndTheirMedians) {
       t << "{\"frame\": " << f << ", \"time\": " << f << ", \"faces\": 10, \"vertices\": 8, \"wall_s\": "
         << (f ? wall[k] : 0.0) << "}\n";
     t.close();
-    st.push_back({runs[k], false, 0});
+    st.push_back({runs[k], false, false, 0, ""});
   }
   write_study_summary(st, dir + "/study");
   std::ifstream md(dir + "/study/summary.md");

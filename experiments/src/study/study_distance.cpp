@@ -9,6 +9,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/core/obj_io.hpp"
 #include "loom/experiments/analysis/run_distance.hpp"
+#include "loom/experiments/study/run_summary.hpp"
 #include "loom/experiments/study/study.hpp"
 
 namespace loom::experiments {
@@ -47,6 +48,20 @@ std::string number_cell(double v) {
   return os.str();
 }
 
+// The reference's median time per frame over the run's (summary.json); "" when either is missing.
+std::string speedup_cell(const std::string& run_dir, const std::string& reference_dir) {
+  core::json a, b;
+  try {
+    a = load_run_summary(run_dir), b = load_run_summary(reference_dir);
+  } catch (const Error&) {
+    return "";  // no summary and no readable telemetry: no time to compare
+  }
+  const char* key = "s_per_frame_median";
+  if (!a.contains(key) || !b.contains(key) || !a[key].is_number() || !b[key].is_number()) return "";
+  const double ta = a[key].get<double>(), tb = b[key].get<double>();
+  return ta > 0 && tb > 0 ? number_cell(tb / ta) : "";
+}
+
 }  // namespace
 
 StudyDistanceTable study_distance_table(const std::vector<StudyRunStatus>& statuses, const std::string& out_dir) {
@@ -63,7 +78,7 @@ StudyDistanceTable study_distance_table(const std::vector<StudyRunStatus>& statu
   }
   if (!any) return t;
   std::sort(requested.begin(), requested.end());
-  t.headers = {"hausdorff_max", "mean_distance_max"};
+  t.headers = {"speedup", "hausdorff_max", "mean_distance_max"};
   for (int f : requested) t.headers.push_back("hausdorff_f" + std::to_string(f));
   const fs::path runs_dir = fs::path(out_dir) / "runs";
   auto finished = [](const StudyRunStatus& s) { return s.exit_code == 0 && s.state.empty(); };
@@ -84,14 +99,15 @@ StudyDistanceTable study_distance_table(const std::vector<StudyRunStatus>& statu
     try {
       const std::vector<int> frames = requested.empty() ? std::vector<int>{} : analysis::clamp_to_shared(requested, a, b);
       const analysis::RunDistance d = analysis::run_distance(a, b, frames);
-      row[0] = number_cell(d.hausdorff_max);
-      row[1] = number_cell(d.mean_max);
+      row[0] = speedup_cell(a, b);
+      row[1] = number_cell(d.hausdorff_max);
+      row[2] = number_cell(d.mean_max);
       for (std::size_t k = 0; k < requested.size(); ++k) {
         const int used = std::min(requested[k], d.frames.back());
         double worst = -1;
         for (const auto& r : d.rows)
           if (r.frame == used) worst = std::max(worst, r.distance.hausdorff);
-        if (worst >= 0) row[2 + k] = number_cell(worst);
+        if (worst >= 0) row[3 + k] = number_cell(worst);
       }
       const core::json j = {{"reference", ref}, {"requested_frames", requested}, {"frames", d.frames},
                             {"distance", analysis::to_json(d)}};

@@ -34,8 +34,9 @@ struct StudyRunStatus;
 void assign_distance_references(const DistanceSpec& spec, const std::string& scene_stem, std::vector<StudyRun>& runs,
                                 std::size_t first);
 
-// The distance columns of a study summary: `headers` (hausdorff_max, mean_distance_max, then
-// hausdorff_f<K> per requested frame K) and one row of cells per status, in order; empty cells
+// The distance columns of a study summary: `headers` (speedup: the reference's median time per
+// frame over the run's; hausdorff_max, mean_distance_max, then hausdorff_f<K> per requested
+// frame K) and one row of cells per status, in order; empty cells
 // for the reference runs themselves and for runs that could not be compared (`notes` says why).
 struct StudyDistanceTable {
   std::vector<std::string> headers;

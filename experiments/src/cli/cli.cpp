@@ -22,6 +22,7 @@ Args::Args(const std::vector<std::string>& argv, const std::map<std::string, boo
         for (const auto& [k, _] : flags) known += (known.empty() ? "--" : ", --") + k;
         throw Error("unknown option '" + a + "'" + (known.empty() ? "" : " (known: " + known + ")"));
       }
+      if (!it->second && inline_value) throw Error("option --" + name + " takes no value (got '" + a + "')");
       if (it->second && !inline_value) {
         if (i + 1 >= argv.size()) throw Error("option --" + name + " needs a value");
         value = argv[++i];

@@ -1,6 +1,8 @@
 // Per-triangle measures for the ParaView files.
 #include "loom/experiments/export/face_fields.hpp"
 
+#include "loom/physics/strain_limiting.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -41,13 +43,12 @@ Stretches principal_stretches(const Eigen::Vector3d& x0, const Eigen::Vector3d& 
   Du.col(1) = u2 - u0;
   const double det = Du.determinant();
   if (!(std::abs(det) > 0) || !std::isfinite(det)) return {kNaN, kNaN};
-  Eigen::Matrix<double, 3, 2> Dx;
-  Dx.col(0) = x1 - x0;
-  Dx.col(1) = x2 - x0;
-  const Eigen::Matrix<double, 3, 2> F = Dx * Du.inverse();
-  const Eigen::Matrix2d C = F.transpose() * F;  // right Cauchy-Green tensor: eigenvalues are σ²
-  const Eigen::Vector2d l = symmetric_eigenvalues(C(0, 0), 0.5 * (C(0, 1) + C(1, 0)), C(1, 1));
-  return {std::sqrt(std::max(0.0, l(0))), std::sqrt(std::max(0.0, l(1)))};
+  // The singular values of F = X Δ β with β = Du⁻¹, as strain limiting and telemetry compute them.
+  Eigen::Matrix<double, 9, 1> x;
+  x << x0, x1, x2;
+  Eigen::Vector2d d;
+  physics::principal_stretch::evaluate(x, Du.inverse(), d, nullptr);
+  return {d(0), d(1)};
 }
 
 double min_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {

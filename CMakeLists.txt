@@ -36,6 +36,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
+# oneTBB (Debian libtbb-dev ships TBBConfig.cmake): core's deterministic parallel loops run on it,
+# the command line sets its thread count (tbb::global_control).
+find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GMP REQUIRED IMPORTED_TARGET gmp gmpxx)
@@ -50,6 +53,8 @@ endfunction()
 
 loom_module(core)
 target_link_libraries(loom_core PUBLIC CGAL::CGAL Eigen3::Eigen nlohmann_json::nlohmann_json)
+# TBB stays out of core's headers (core/parallel.hpp wraps it), so only core's sources see it.
+target_link_libraries(loom_core PRIVATE TBB::tbb)
 
 loom_module(remesh)
 target_link_libraries(loom_remesh PUBLIC loom::core)
@@ -67,6 +72,7 @@ target_link_libraries(loom_physics PUBLIC ${CHOLMOD_LIBRARY})
 loom_module(experiments)
 target_link_libraries(loom_experiments PUBLIC loom::core loom::remesh loom::physics PNG::PNG
                       Threads::Threads)
+target_link_libraries(loom_experiments PRIVATE TBB::tbb)  # the command line's thread count
 
 add_executable(loom experiments/main.cpp)
 target_link_libraries(loom PRIVATE loom::experiments)
@@ -97,6 +103,10 @@ if(LOOM_BUILD_TESTS)
           LOOM_LOOM_EXE="${CMAKE_BINARY_DIR}/bin/loom")
         if(module STREQUAL "experiments")
           add_dependencies(${exe} loom)
+        endif()
+        if(module STREQUAL "core" OR module STREQUAL "physics")
+          # thread-count independence tests limit the threads with tbb::global_control
+          target_link_libraries(${exe} PRIVATE TBB::tbb)
         endif()
         gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
       endif()

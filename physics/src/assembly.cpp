@@ -5,8 +5,10 @@
 #include <cassert>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/parallel.hpp"
 #include "loom/physics/energies/bending.hpp"
 #include "loom/physics/energies/data_stretching.hpp"
 #include "loom/physics/energies/stretching.hpp"
@@ -24,6 +26,22 @@ Eigen::Matrix2d beta_of(const State& s, int f) {
   b << s.Dm_inv(f, 0), s.Dm_inv(f, 1), s.Dm_inv(f, 2), s.Dm_inv(f, 3);
   return b;
 }
+// Elements (faces, hinges) whose local terms are computed in parallel before being summed
+// serially: bounds the per-element storage (a 12 x 12 Hessian is 1.1 KB) at any mesh size.
+constexpr int kAssemblyBatch = 16384;
+
+// One batch's local terms, one slot per element: energy, gradient and (when wanted) Hessian.
+template <class Vec, class Mat>
+struct ElementBatch {
+  std::vector<double> energy;
+  std::vector<Vec> gradient;
+  std::vector<Mat> hessian;
+  void resize(int count, bool with_hessian) {
+    energy.resize(count), gradient.resize(count);
+    hessian.resize(with_hessian ? count : 0);
+  }
+};
+
 // Slot of the entry (3i, 3j + c) in the compressed column-major matrix, or -1 when the block
 // (vertex i, vertex j) is not in the fixed sparsity pattern; rows 3i..3i+2 follow contiguously.
 int block_slot(const Eigen::SparseMatrix<double>& A, int i, int j, int c) {
@@ -85,7 +103,8 @@ Eigen::VectorXd hinge_bending_stiffness(const State& s) {
     const Eigen::Vector2d p = s.u.row(b) - s.u.row(a), q = s.u.row(c) - s.u.row(a);
     return 0.5 * std::abs(p.x() * q.y() - p.y() * q.x());
   };
-  for (int i = 0; i < h; ++i) {
+  core::parallel_for(static_cast<std::size_t>(h), [&](std::size_t j) {  // one slot per hinge
+    const int i = static_cast<int>(j);
     const int t[4] = {s.hinges(i, 0), s.hinges(i, 1), s.hinges(i, 2), s.hinges(i, 3)};
     bending::Vec12 x;
     for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
@@ -95,7 +114,7 @@ Eigen::VectorXd hinge_bending_stiffness(const State& s) {
     const double kappa = hinge_curvature(theta, du.norm(), material_area(t[0], t[1], t[2]), material_area(t[1], t[0], t[3]));
     if (!std::isfinite(kappa)) not_finite("curvature of hinge " + std::to_string(i));
     k[i] = data->bending_edge_stiffness(kappa, du, du);
-  }
+  });
   return k;
 }
 
@@ -120,34 +139,53 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
   if (opt.terms.stretching) {
     const stretching::Stiffness k{mat.k0, mat.k1, mat.k2, mat.k3};
     const bool exact_data = data && mat.stiffness_derivative;
-    for (int f = 0; f < s.num_faces(); ++f) {
-      const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
-      stretching::Vec9 x;
-      for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
-      const Eigen::Matrix2d beta = beta_of(s, f);
-      const double A = s.rest_area[f];
-      // data-driven: K(G) per face (ARCSIM_FORMAT.md §8.3), exact or with K frozen
-      if (data && !data_stretching::green_strain(x, beta).allFinite())
-        not_finite("Green strain of face " + std::to_string(f));
-      const double W = data ? data_stretching::energy(x, beta, A, *data) : stretching::energy(x, beta, A, k);
-      const stretching::Vec9 g = !data      ? stretching::gradient(x, beta, A, k)
-                                 : exact_data ? data_stretching::gradient(x, beta, A, *data)
-                                              : data_stretching::frozen_gradient(x, beta, A, *data);
-      if (!std::isfinite(W) || !g.allFinite()) not_finite("stretching energy of face " + std::to_string(f));
-      out.stretching_energy += W;
-      for (int a = 0; a < 3; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
-      if (matrix || want_hv) {
-        const stretching::Mat9 H = !data      ? stretching::hessian(x, beta, A, k, opt.project_psd)
-                                   : exact_data ? data_stretching::hessian(x, beta, A, *data, opt.project_psd)
-                                                : data_stretching::frozen_hessian(x, beta, A, *data, opt.project_psd);
-        if (!H.allFinite()) not_finite("stretching Hessian of face " + std::to_string(f));
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) {
-            const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
-            if (matrix) matrix->add_face_block(f, a, b, opt.elastic_scale, B);
-            if (want_hv)
-              out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
-          }
+    const bool want_H = matrix || want_hv;
+    ElementBatch<stretching::Vec9, stretching::Mat9> batch;
+    for (int first = 0; first < s.num_faces(); first += kAssemblyBatch) {
+      const int count = std::min(kAssemblyBatch, s.num_faces() - first);
+      // The face terms in parallel, one slot per face (METHOD.md §4)...
+      batch.resize(count, want_H);
+      core::parallel_for(static_cast<std::size_t>(count), [&](std::size_t j) {
+        const int f = first + static_cast<int>(j);
+        const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
+        stretching::Vec9 x;
+        for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+        const Eigen::Matrix2d beta = beta_of(s, f);
+        const double A = s.rest_area[f];
+        // data-driven: K(G) per face (ARCSIM_FORMAT.md §8.3), exact or with K frozen
+        if (data && !data_stretching::green_strain(x, beta).allFinite())
+          not_finite("Green strain of face " + std::to_string(f));
+        const double W = data ? data_stretching::energy(x, beta, A, *data) : stretching::energy(x, beta, A, k);
+        const stretching::Vec9 g = !data      ? stretching::gradient(x, beta, A, k)
+                                   : exact_data ? data_stretching::gradient(x, beta, A, *data)
+                                                : data_stretching::frozen_gradient(x, beta, A, *data);
+        if (!std::isfinite(W) || !g.allFinite()) not_finite("stretching energy of face " + std::to_string(f));
+        batch.energy[j] = W, batch.gradient[j] = g;
+        if (want_H) {
+          stretching::Mat9& H = batch.hessian[j];
+          H = !data      ? stretching::hessian(x, beta, A, k, opt.project_psd)
+              : exact_data ? data_stretching::hessian(x, beta, A, *data, opt.project_psd)
+                           : data_stretching::frozen_hessian(x, beta, A, *data, opt.project_psd);
+          if (!H.allFinite()) not_finite("stretching Hessian of face " + std::to_string(f));
+        }
+      });
+      // ...then summed serially in face order: the same sums as one serial loop.
+      for (int j = 0; j < count; ++j) {
+        const int f = first + j;
+        const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
+        const stretching::Vec9& g = batch.gradient[j];
+        out.stretching_energy += batch.energy[j];
+        for (int a = 0; a < 3; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
+        if (want_H) {
+          const stretching::Mat9& H = batch.hessian[j];
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+              const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
+              if (matrix) matrix->add_face_block(f, a, b, opt.elastic_scale, B);
+              if (want_hv)
+                out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
+            }
+        }
       }
     }
   }
@@ -156,25 +194,39 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     // k_b per hinge: constant, or the data material's k_e at these positions (ARCSIM_FORMAT.md
     // §8.4-§8.5: the same energy form with k_b = k_e, frozen while differentiating)
     const Eigen::VectorXd kb = hinge_bending_stiffness(s);
-    for (int h = 0; h < s.num_hinges(); ++h) {
-      const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
-      bending::Vec12 x;
-      for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
-      const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
-      const double W = bending::energy(x, rest, w, kb[h]);
-      const bending::Vec12 g = bending::gradient(x, rest, w, kb[h]);
-      if (!std::isfinite(W) || !g.allFinite()) not_finite("bending energy of hinge " + std::to_string(h));
-      out.bending_energy += W;
-      for (int a = 0; a < 4; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
-      if (matrix || want_hv) {
-        const bending::Mat12 H = bending::hessian(x, rest, w, kb[h]);  // PSD by construction
-        for (int a = 0; a < 4; ++a)
-          for (int b = 0; b < 4; ++b) {
-            const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
-            if (matrix) matrix->add_hinge_block(h, a, b, opt.elastic_scale, B);
-            if (want_hv)
-              out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
-          }
+    const bool want_H = matrix || want_hv;
+    ElementBatch<bending::Vec12, bending::Mat12> batch;
+    for (int first = 0; first < s.num_hinges(); first += kAssemblyBatch) {
+      const int count = std::min(kAssemblyBatch, s.num_hinges() - first);
+      batch.resize(count, want_H);
+      core::parallel_for(static_cast<std::size_t>(count), [&](std::size_t j) {
+        const int h = first + static_cast<int>(j);
+        const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
+        bending::Vec12 x;
+        for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+        const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
+        const double W = bending::energy(x, rest, w, kb[h]);
+        const bending::Vec12 g = bending::gradient(x, rest, w, kb[h]);
+        if (!std::isfinite(W) || !g.allFinite()) not_finite("bending energy of hinge " + std::to_string(h));
+        batch.energy[j] = W, batch.gradient[j] = g;
+        if (want_H) batch.hessian[j] = bending::hessian(x, rest, w, kb[h]);  // PSD by construction
+      });
+      for (int j = 0; j < count; ++j) {
+        const int h = first + j;
+        const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
+        const bending::Vec12& g = batch.gradient[j];
+        out.bending_energy += batch.energy[j];
+        for (int a = 0; a < 4; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
+        if (want_H) {
+          const bending::Mat12& H = batch.hessian[j];
+          for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b) {
+              const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
+              if (matrix) matrix->add_hinge_block(h, a, b, opt.elastic_scale, B);
+              if (want_hv)
+                out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
+            }
+        }
       }
     }
   }

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
+#include "loom/core/parallel.hpp"
 
 namespace loom::remesh {
 
@@ -68,7 +70,11 @@ std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& 
 
   const double reach = p.obstacle_distance_factor * ctx.repulsion_thickness;
   std::vector<FaceSizingComponents> out(m.num_faces());
-  for (FaceId f : m.faces()) {
+  // Pure per-face work, in parallel (core/parallel.hpp): each face reads the mesh and writes only
+  // its own slot, so the tensors do not depend on the thread count.
+  const std::vector<FaceId> faces(m.faces().begin(), m.faces().end());
+  core::parallel_for(faces.size(), [&](std::size_t i) {
+    const FaceId f = faces[i];
     auto vs = cm.face_vertices(f);
     MaterialTriangle t;
     std::array<Eigen::Vector3d, 3> x, v, n;
@@ -79,7 +85,7 @@ std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& 
       n[k] = vn[vs[k].idx()];
     }
     FaceSizingComponents& c = out[f.idx()];
-    if (!(t.area() > 0)) continue;
+    if (!(t.area() > 0)) return;
     Mat32 grad_n = material_gradient(t, n);
     if (p.criteria.curvature_dihedral) {
       // Edge k is opposite vertex k: the halfedge from vs[k+1] to vs[k+2].
@@ -115,7 +121,7 @@ std::vector<FaceSizingComponents> face_sizing_components(const core::ClothMesh& 
       }
       c.obstacle = sum / 3;  // METHOD.md §2, obstacle term: (1/3) Σ_v
     }
-  }
+  });
   return out;
 }
 

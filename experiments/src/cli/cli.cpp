@@ -93,7 +93,7 @@ const std::vector<Command>& commands() {
        "  --max-faces N    refuse a sphere of more triangles, 2 x segments x (rings - 1) (default 4000000)\n"
        "  --size X,Y,Z     box extents in m (default 1,1,1)\n"},
       {"run", "loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
-              "[--checkpoint-every K] [--vtk] [--format arcsim|loom] [--ignore-unsupported]",
+              "[--checkpoint-every K] [--vtk] [--threads N] [--format arcsim|loom] [--ignore-unsupported]",
        "simulate a scene with adaptive remeshing and collisions (--uniform: fixed mesh at size_min): DIR/config.json, "
        "DIR/frames/NNNNN.obj, obstacle_K_NNNNN.obj, DIR/telemetry.jsonl, DIR/summary.json, DIR/checkpoint.bin "
        "(exit 1 on a failure; SIGINT/SIGTERM stop after the current frame, exit 128 + signal)",
@@ -107,6 +107,8 @@ const std::vector<Command>& commands() {
        "  --frames N             simulate N frames (default: the scene's end_frame)\n"
        "  --uniform              no adaptive remeshing: a fixed mesh at size_min\n"
        "  --quiet                no progress bar\n"
+       "  --threads N            threads of the parallel loops, N >= 1 (default: the scene's `threads`, else every\n"
+       "                         core); the results do not depend on it\n"
        "  --format F             arcsim, loom or auto (default auto)\n"
        "  --ignore-unsupported   run an ARCSim scene despite unsupported features\n"
        "  --arcsim-collision-stiffness   keep ARCSim's collision stiffness\n"},

@@ -1,5 +1,5 @@
 // loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume]
-// [--checkpoint-every K] [--vtk]: the adaptive simulation loop, checkpointed and resumable; SIGINT
+// [--checkpoint-every K] [--vtk] [--threads N]: the adaptive simulation loop, checkpointed and resumable; SIGINT
 // and SIGTERM stop it at the end of the current frame. --vtk adds DIR/vtk/ (export/vtk_series.hpp).
 #include <sys/resource.h>
 
@@ -9,8 +9,11 @@
 #include <ostream>
 #include <sstream>
 
+#include <tbb/global_control.h>
+
 #include "loom/core/errors.hpp"
 #include "loom/core/format.hpp"
+#include "loom/core/parallel.hpp"
 #include "loom/experiments/arcsim.hpp"
 #include "loom/experiments/cli.hpp"
 #include "loom/experiments/export/vtk_series.hpp"
@@ -36,13 +39,24 @@ core::json process_usage(std::chrono::steady_clock::time_point start) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return {{"peak_rss_mib", static_cast<double>(u.ru_maxrss) / 1024.0},  // ru_maxrss is in KiB on Linux
           {"cpu_utilisation", wall > 0 ? cpu / wall : 0.0},
+          {"threads", core::max_threads()},  // the parallel loops' thread limit in force
           {"process_wall_s", wall}};
+}
+// The thread count: --threads N, else the scene's `threads` (0: every core).
+int thread_count(const Args& args, const Scene& scene) {
+  if (!args.has("threads")) return scene.threads;
+  const long n = args.get_int("threads", 0);
+  if (n < 1 || n > kMaxThreads)
+    throw Error("--threads: expected a thread count in [1, " + std::to_string(kMaxThreads) + "], got " +
+                std::to_string(n));
+  return static_cast<int>(n);
 }
 // What a checkpoint must match to be resumed: the resolved scene without its end frame (a
 // resumed run may go further than the first one) and the options that change results.
 std::string run_context(const Scene& scene, bool uniform) {
   core::json j = scene_to_json(scene);
   j.erase("end_frame");
+  j.erase("threads");  // results do not depend on the thread count: a run may resume with another
   j["uniform"] = uniform;
   return j.dump();
 }
@@ -53,10 +67,10 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   const auto started = std::chrono::steady_clock::now();
   Args args(argv, {{"out", true}, {"frames", true}, {"quiet", false}, {"uniform", false}, {"format", true},
                    {"ignore-unsupported", false}, {"arcsim-collision-stiffness", false}, {"overwrite", false},
-                   {"resume", false}, {"checkpoint-every", true}, {"vtk", false}});
+                   {"resume", false}, {"checkpoint-every", true}, {"vtk", false}, {"threads", true}});
   if (args.positional().size() != 1 || !args.has("out"))
     throw Error("usage: loom run SCENE.json --out DIR [--frames N] [--uniform] [--quiet] [--overwrite | --resume] "
-                "[--checkpoint-every K] [--vtk] [--format arcsim|loom] [--ignore-unsupported]");
+                "[--checkpoint-every K] [--vtk] [--threads N] [--format arcsim|loom] [--ignore-unsupported]");
   if (args.has("overwrite") && args.has("resume"))
     throw Error("--overwrite and --resume exclude each other: --overwrite clears DIR and starts again, --resume "
                 "continues the run in DIR");
@@ -78,6 +92,10 @@ int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
                 std::to_string(std::numeric_limits<int>::max()));
   scene.end_frame = static_cast<int>(frames);
   const bool uniform = args.has("uniform");
+  // The parallel loops' threads for the whole run (absent: oneTBB's default, every core).
+  std::optional<tbb::global_control> thread_limit;
+  if (const int threads = thread_count(args, scene); threads > 0)
+    thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
 
   // Everything that can refuse the scene runs before the output folder is touched.
   Simulation sim(scene);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/parallel.hpp"
 
 namespace loom::physics::collision {
 namespace {
@@ -68,6 +69,67 @@ void Bvh::refit(const std::vector<Aabb>& boxes) {
       node.box.expand(nodes_[node.right].box);
     }
   }
+}
+
+bool Bvh::split_pair(const Bvh& other, std::array<int, 2> ab, std::vector<std::array<int, 2>>& next) const {
+  // What overlaps_from does with the pair: dropped when the boxes are apart, kept when both are
+  // leaves, else the larger (or the only inner) node replaced by its children.
+  const auto [a, b] = ab;
+  const Node& na = nodes_[a];
+  const Node& nb = other.nodes_[b];
+  if (!na.box.overlaps(nb.box)) return false;
+  const bool leaf_a = na.left < 0, leaf_b = nb.left < 0;
+  if (leaf_a && leaf_b) {
+    next.push_back({a, b});
+    return false;
+  }
+  if (leaf_b || (!leaf_a && na.end - na.begin >= nb.end - nb.begin))
+    next.push_back({na.left, b}), next.push_back({na.right, b});
+  else
+    next.push_back({a, nb.left}), next.push_back({a, nb.right});
+  return true;
+}
+
+std::vector<std::array<int, 2>> Bvh::split_overlaps(const Bvh& other, std::size_t parts) const {
+  std::vector<std::array<int, 2>> level;
+  if (nodes_.empty() || other.nodes_.empty()) return level;
+  level.push_back({0, 0});
+  // One level at a time, each pair replaced by what the traversal would do with it, until there
+  // are enough.
+  bool expanded = true;
+  while (level.size() < parts && expanded) {
+    expanded = false;
+    std::vector<std::array<int, 2>> next;
+    for (const auto& ab : level) expanded |= split_pair(other, ab, next);
+    level.swap(next);
+  }
+  return level;
+}
+
+std::vector<std::array<int, 2>> Bvh::split_self_overlaps(std::size_t parts) const {
+  std::vector<std::array<int, 2>> level;
+  if (nodes_.empty()) return level;
+  level.push_back({0, 0});
+  bool expanded = true;
+  while (level.size() < parts && expanded) {
+    expanded = false;
+    std::vector<std::array<int, 2>> next;
+    for (const auto& [a, b] : level) {
+      const Node& na = nodes_[a];
+      if (a == b) {  // the pairs within node a: within each child, and across the two
+        if (na.left < 0) {
+          next.push_back({a, a});
+        } else {
+          next.push_back({na.left, na.left}), next.push_back({na.right, na.right});
+          next.push_back({na.left, na.right}), expanded = true;
+        }
+        continue;
+      }
+      expanded |= split_pair(*this, {a, b}, next);
+    }
+    level.swap(next);
+  }
+  return level;
 }
 
 std::vector<std::array<int, 2>> mesh_edges(const Eigen::MatrixXi& faces) {
@@ -168,15 +230,48 @@ void require_updated(const SweptMesh& m) {
     throw Error("swept mesh: update() positions before asking for pairs");
 }
 
+using PairList = std::vector<std::array<int, 2>>;
+
+// Parts of a traversal run in parallel: enough to balance a few dozen threads over parts of very
+// different sizes, few enough that splitting costs nothing next to the traversal.
+constexpr std::size_t kTraversalParts = 128;
+
+// The pairs report(i, j, out) appends for every overlapping (i of a, j of b), sorted: the
+// traversal's parts in parallel, each into its own buffer, concatenated in part order, then
+// sorted (the pairs are distinct, so the sorted list is the same however they were found).
+template <class Report>
+PairList parallel_overlaps(const Bvh& a, const Bvh& b, Report&& report) {
+  if (a.size() == 0 || b.size() == 0) return {};
+  const PairList parts = a.split_overlaps(b, kTraversalParts);
+  PairList out = core::parallel_collect<std::array<int, 2>>(
+      parts.size(), [&](std::size_t k, PairList& found) { a.overlaps_from(b, parts[k], [&](int i, int j) { report(i, j, found); }); },
+      1);
+  sort_pairs(out);
+  return out;
+}
+
+// The same within one tree (i < j).
+template <class Report>
+PairList parallel_self_overlaps(const Bvh& t, Report&& report) {
+  if (t.size() == 0) return {};
+  const PairList parts = t.split_self_overlaps(kTraversalParts);
+  PairList out = core::parallel_collect<std::array<int, 2>>(
+      parts.size(), [&](std::size_t k, PairList& found) { t.self_overlaps_from(parts[k], [&](int i, int j) { report(i, j, found); }); },
+      1);
+  sort_pairs(out);
+  return out;
+}
+
+void keep(int i, int j, PairList& out) { out.push_back({i, j}); }
+
 }  // namespace
 
 CandidatePairs candidate_pairs(const SweptMesh& a, const SweptMesh& b) {
   require_updated(a), require_updated(b);
   CandidatePairs out;
-  a.vertex_bvh().overlaps(b.face_bvh(), [&](int v, int f) { out.vertex_face.push_back({v, f}); });
-  a.face_bvh().overlaps(b.vertex_bvh(), [&](int f, int v) { out.face_vertex.push_back({f, v}); });
-  a.edge_bvh().overlaps(b.edge_bvh(), [&](int e, int g) { out.edge_edge.push_back({e, g}); });
-  sort_pairs(out.vertex_face), sort_pairs(out.face_vertex), sort_pairs(out.edge_edge);
+  out.vertex_face = parallel_overlaps(a.vertex_bvh(), b.face_bvh(), keep);
+  out.face_vertex = parallel_overlaps(a.face_bvh(), b.vertex_bvh(), keep);
+  out.edge_edge = parallel_overlaps(a.edge_bvh(), b.edge_bvh(), keep);
   return out;
 }
 
@@ -185,37 +280,30 @@ CandidatePairs self_candidate_pairs(const SweptMesh& mesh) {
   CandidatePairs out;
   const auto& faces = mesh.faces();
   const auto& edges = mesh.edges();
-  mesh.vertex_bvh().overlaps(mesh.face_bvh(), [&](int v, int f) {
-    if (!face_has(faces, f, v)) out.vertex_face.push_back({v, f});
+  out.vertex_face = parallel_overlaps(mesh.vertex_bvh(), mesh.face_bvh(), [&](int v, int f, PairList& found) {
+    if (!face_has(faces, f, v)) found.push_back({v, f});
   });
-  mesh.edge_bvh().self_overlaps([&](int e, int g) {
+  out.edge_edge = parallel_self_overlaps(mesh.edge_bvh(), [&](int e, int g, PairList& found) {
     const auto& p = edges[e];
     const auto& q = edges[g];
-    if (p[0] != q[0] && p[0] != q[1] && p[1] != q[0] && p[1] != q[1]) out.edge_edge.push_back({e, g});
+    if (p[0] != q[0] && p[0] != q[1] && p[1] != q[0] && p[1] != q[1]) found.push_back({e, g});
   });
-  sort_pairs(out.vertex_face), sort_pairs(out.edge_edge);
   return out;
 }
 
 std::vector<std::array<int, 2>> face_pairs(const SweptMesh& a, const SweptMesh& b) {
   require_updated(a), require_updated(b);
-  std::vector<std::array<int, 2>> out;
-  a.face_bvh().overlaps(b.face_bvh(), [&](int f, int g) { out.push_back({f, g}); });
-  sort_pairs(out);
-  return out;
+  return parallel_overlaps(a.face_bvh(), b.face_bvh(), keep);
 }
 
 std::vector<std::array<int, 2>> self_face_pairs(const SweptMesh& mesh) {
   require_updated(mesh);
-  std::vector<std::array<int, 2>> out;
   const auto& faces = mesh.faces();
-  mesh.face_bvh().self_overlaps([&](int f, int g) {
+  return parallel_self_overlaps(mesh.face_bvh(), [&](int f, int g, PairList& found) {
     for (int k = 0; k < 3; ++k)
       if (face_has(faces, g, faces(f, k))) return;
-    out.push_back({f, g});
+    found.push_back({f, g});
   });
-  sort_pairs(out);
-  return out;
 }
 
 }  // namespace loom::physics::collision

@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "loom/core/parallel.hpp"
+
 namespace loom::physics::collision {
 
 using Eigen::Vector3d;
@@ -60,6 +62,12 @@ void edge_edge(const Ref (&r)[4], const CcdParams& params, std::vector<Impact>& 
   out.push_back(i);
 }
 
+// Candidate pairs per chunk of the parallel CCD: one pair's CCD ranges from a few box tests
+// to thousands of refined boxes, so chunks are small to balance the threads.
+constexpr std::size_t kCcdChunk = 64;
+
+void append(std::vector<Impact>& out, const std::vector<Impact>& more) { out.insert(out.end(), more.begin(), more.end()); }
+
 void sort_impacts(std::vector<Impact>& v) {
   std::sort(v.begin(), v.end(), [](const Impact& a, const Impact& b) {
     return std::tie(a.kind, a.second_mesh, a.vertices) < std::tie(b.kind, b.second_mesh, b.vertices);
@@ -72,20 +80,29 @@ std::vector<Impact> self_impacts(SweptMesh& mesh, const Eigen::MatrixXd& x0, con
                                  const CcdParams& params, const std::vector<std::uint8_t>* active) {
   mesh.update(x0, x1, 0.0);
   const CandidatePairs c = self_candidate_pairs(mesh);
-  std::vector<Impact> out;
   const auto& F = mesh.faces();
   auto ref = [&](int v) { return Ref{&x0, &x1, v, false}; };
   auto any_active = [&](int a, int b, int d, int e) {
     return !active || (*active)[a] || (*active)[b] || (*active)[d] || (*active)[e];
   };
-  for (const auto& [v, f] : c.vertex_face)
-    if (any_active(v, F(f, 0), F(f, 1), F(f, 2)))
-      vertex_face({ref(v), ref(F(f, 0)), ref(F(f, 1)), ref(F(f, 2))}, params, out);
-  for (const auto& [e, g] : c.edge_edge) {
-    const auto& p = mesh.edges()[e];
-    const auto& q = mesh.edges()[g];
-    if (any_active(p[0], p[1], q[0], q[1])) edge_edge({ref(p[0]), ref(p[1]), ref(q[0]), ref(q[1])}, params, out);
-  }
+  std::vector<Impact> out = core::parallel_collect<Impact>(
+      c.vertex_face.size(),
+      [&](std::size_t k, std::vector<Impact>& found) {
+        const auto& [v, f] = c.vertex_face[k];
+        if (any_active(v, F(f, 0), F(f, 1), F(f, 2)))
+          vertex_face({ref(v), ref(F(f, 0)), ref(F(f, 1)), ref(F(f, 2))}, params, found);
+      },
+      kCcdChunk);
+  append(out, core::parallel_collect<Impact>(
+                  c.edge_edge.size(),
+                  [&](std::size_t k, std::vector<Impact>& found) {
+                    const auto& [e, g] = c.edge_edge[k];
+                    const auto& p = mesh.edges()[e];
+                    const auto& q = mesh.edges()[g];
+                    if (any_active(p[0], p[1], q[0], q[1]))
+                      edge_edge({ref(p[0]), ref(p[1]), ref(q[0]), ref(q[1])}, params, found);
+                  },
+                  kCcdChunk));
   sort_impacts(out);
   return out;
 }
@@ -96,21 +113,35 @@ std::vector<Impact> impacts_between(SweptMesh& a, const Eigen::MatrixXd& x0, con
   a.update(x0, x1, 0.0);
   b.update(y0, y1, 0.0);
   const CandidatePairs c = candidate_pairs(a, b);
-  std::vector<Impact> out;
   auto ra = [&](int v) { return Ref{&x0, &x1, v, false}; };
   auto rb = [&](int v) { return Ref{&y0, &y1, v, true}; };
   const auto& Fa = a.faces();
   const auto& Fb = b.faces();
   auto on = [&](int v) { return !active || (*active)[v]; };
-  for (const auto& [v, f] : c.vertex_face)
-    if (on(v)) vertex_face({ra(v), rb(Fb(f, 0)), rb(Fb(f, 1)), rb(Fb(f, 2))}, params, out);
-  for (const auto& [f, v] : c.face_vertex)
-    if (on(Fa(f, 0)) || on(Fa(f, 1)) || on(Fa(f, 2))) vertex_face({rb(v), ra(Fa(f, 0)), ra(Fa(f, 1)), ra(Fa(f, 2))}, params, out);
-  for (const auto& [e, g] : c.edge_edge) {
-    const auto& p = a.edges()[e];
-    const auto& q = b.edges()[g];
-    if (on(p[0]) || on(p[1])) edge_edge({ra(p[0]), ra(p[1]), rb(q[0]), rb(q[1])}, params, out);
-  }
+  std::vector<Impact> out = core::parallel_collect<Impact>(
+      c.vertex_face.size(),
+      [&](std::size_t k, std::vector<Impact>& found) {
+        const auto& [v, f] = c.vertex_face[k];
+        if (on(v)) vertex_face({ra(v), rb(Fb(f, 0)), rb(Fb(f, 1)), rb(Fb(f, 2))}, params, found);
+      },
+      kCcdChunk);
+  append(out, core::parallel_collect<Impact>(
+                  c.face_vertex.size(),
+                  [&](std::size_t k, std::vector<Impact>& found) {
+                    const auto& [f, v] = c.face_vertex[k];
+                    if (on(Fa(f, 0)) || on(Fa(f, 1)) || on(Fa(f, 2)))
+                      vertex_face({rb(v), ra(Fa(f, 0)), ra(Fa(f, 1)), ra(Fa(f, 2))}, params, found);
+                  },
+                  kCcdChunk));
+  append(out, core::parallel_collect<Impact>(
+                  c.edge_edge.size(),
+                  [&](std::size_t k, std::vector<Impact>& found) {
+                    const auto& [e, g] = c.edge_edge[k];
+                    const auto& p = a.edges()[e];
+                    const auto& q = b.edges()[g];
+                    if (on(p[0]) || on(p[1])) edge_edge({ra(p[0]), ra(p[1]), rb(q[0]), rb(q[1])}, params, found);
+                  },
+                  kCcdChunk));
   sort_impacts(out);
   return out;
 }

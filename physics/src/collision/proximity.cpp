@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/parallel.hpp"
 
 namespace loom::physics::collision {
 
@@ -130,29 +131,44 @@ void check_distance(double distance) {
   if (!(distance > 0) || !std::isfinite(distance)) throw Error("proximity: distance must be positive and finite");
 }
 
+// Candidates per chunk of the parallel narrow phase (closest points of one pair each).
+constexpr std::size_t kPairChunk = 512;
+
+// The candidates closer than `distance`, in candidate order, appended to `out`; the closest
+// points of the candidates are computed in parallel (core/parallel.hpp).
 void vf_pairs(const SweptMesh& vm, const Eigen::MatrixXd& xv, const SweptMesh& fm, const Eigen::MatrixXd& xf,
               const std::vector<std::array<int, 2>>& candidates, double distance, bool interior_only,
               std::vector<ProximityPair>& out) {
-  for (const auto& [v, f] : candidates) {
-    const int a = fm.faces()(f, 0), b = fm.faces()(f, 1), c = fm.faces()(f, 2);
-    ProximityPair p = vertex_face_proximity(at(xv, v), at(xf, a), at(xf, b), at(xf, c));
-    if (p.distance >= distance || (interior_only && !p.interior)) continue;
-    p.first = v, p.second = f, p.vertices = {v, a, b, c};
-    out.push_back(p);
-  }
+  const std::vector<ProximityPair> found = core::parallel_collect<ProximityPair>(
+      candidates.size(),
+      [&](std::size_t k, std::vector<ProximityPair>& chunk) {
+        const auto& [v, f] = candidates[k];
+        const int a = fm.faces()(f, 0), b = fm.faces()(f, 1), c = fm.faces()(f, 2);
+        ProximityPair p = vertex_face_proximity(at(xv, v), at(xf, a), at(xf, b), at(xf, c));
+        if (p.distance >= distance || (interior_only && !p.interior)) return;
+        p.first = v, p.second = f, p.vertices = {v, a, b, c};
+        chunk.push_back(p);
+      },
+      kPairChunk);
+  out.insert(out.end(), found.begin(), found.end());
 }
 
 void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& mb, const Eigen::MatrixXd& xb,
               const std::vector<std::array<int, 2>>& candidates, double distance, bool interior_only,
               std::vector<ProximityPair>& out) {
-  for (const auto& [e, g] : candidates) {
-    const auto& ea = ma.edges()[e];
-    const auto& eb = mb.edges()[g];
-    ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
-    if (p.distance >= distance || (interior_only && !p.interior)) continue;
-    p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
-    out.push_back(p);
-  }
+  const std::vector<ProximityPair> found = core::parallel_collect<ProximityPair>(
+      candidates.size(),
+      [&](std::size_t k, std::vector<ProximityPair>& chunk) {
+        const auto& [e, g] = candidates[k];
+        const auto& ea = ma.edges()[e];
+        const auto& eb = mb.edges()[g];
+        ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
+        if (p.distance >= distance || (interior_only && !p.interior)) return;
+        p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
+        chunk.push_back(p);
+      },
+      kPairChunk);
+  out.insert(out.end(), found.begin(), found.end());
 }
 
 }  // namespace

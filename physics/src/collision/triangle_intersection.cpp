@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "loom/core/parallel.hpp"
 #include "loom/physics/collision/predicates.hpp"
 
 namespace loom::physics::collision {
@@ -94,24 +95,34 @@ std::array<Vector3d, 3> triangle(const SweptMesh& m, const Eigen::MatrixXd& x, i
   return {x.row(m.faces()(f, 0)).transpose(), x.row(m.faces()(f, 1)).transpose(), x.row(m.faces()(f, 2)).transpose()};
 }
 
+// Candidate face pairs per chunk of the parallel exact tests.
+constexpr std::size_t kFacePairChunk = 256;
+
+// The candidates (f, g) for which intersect(f, g) holds, tested in parallel, in candidate order.
+template <class Test>
+std::vector<std::array<int, 2>> intersecting(const std::vector<std::array<int, 2>>& candidates, Test&& intersect) {
+  return core::parallel_collect<std::array<int, 2>>(
+      candidates.size(),
+      [&](std::size_t k, std::vector<std::array<int, 2>>& out) {
+        if (intersect(candidates[k][0], candidates[k][1])) out.push_back(candidates[k]);
+      },
+      kFacePairChunk);
+}
+
 }  // namespace
 
 std::vector<std::array<int, 2>> intersecting_face_pairs(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b,
                                                         const Eigen::MatrixXd& xb) {
   a.update(xa, xa, 0.0);
   b.update(xb, xb, 0.0);
-  std::vector<std::array<int, 2>> out;
-  for (const auto& [f, g] : face_pairs(a, b))
-    if (triangles_intersect(triangle(a, xa, f), triangle(b, xb, g))) out.push_back({f, g});
-  return out;
+  const std::vector<std::array<int, 2>> candidates = face_pairs(a, b);
+  return intersecting(candidates, [&](int f, int g) { return triangles_intersect(triangle(a, xa, f), triangle(b, xb, g)); });
 }
 
 std::vector<std::array<int, 2>> self_intersecting_face_pairs(SweptMesh& mesh, const Eigen::MatrixXd& x) {
   mesh.update(x, x, 0.0);
-  std::vector<std::array<int, 2>> out;
-  for (const auto& [f, g] : self_face_pairs(mesh))
-    if (triangles_intersect(triangle(mesh, x, f), triangle(mesh, x, g))) out.push_back({f, g});
-  return out;
+  const std::vector<std::array<int, 2>> candidates = self_face_pairs(mesh);
+  return intersecting(candidates, [&](int f, int g) { return triangles_intersect(triangle(mesh, x, f), triangle(mesh, x, g)); });
 }
 
 }  // namespace loom::physics::collision

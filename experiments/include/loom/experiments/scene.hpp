@@ -142,10 +142,25 @@ struct Scene {
   double frame_time = 0.04;  // s
   int frame_steps = 8;       // time steps per frame
   int end_frame = 100;
+  // Threads of the parallel loops (core/parallel.hpp), >= 1; 0 (the key's "all", the default):
+  // every core, oneTBB's default. Results do not depend on it. The command line applies it.
+  int threads = 0;
   physics::IntegratorParams integrator;
   physics::ConstraintSolverParams solver;
   physics::CollisionParams collision;
 };
+
+// The scene key `threads`: "all" (every core) or an integer in [1, kMaxThreads].
+inline constexpr const char* kAllThreads = "all";
+inline constexpr int kMaxThreads = 4096;  // far above any machine's cores: a larger count is a typo
+// The thread count a `threads` value names: n >= 1, 0 for "all", -1 when it is neither (0, a
+// negative or fractional number, another string or type, above kMaxThreads).
+inline int threads_from_json(const core::json& j) {
+  if (j.is_string()) return j.get<std::string>() == kAllThreads ? 0 : -1;
+  if (!j.is_number_unsigned()) return -1;  // fractional, negative, or not a number
+  const unsigned long long n = j.get<unsigned long long>();
+  return n >= 1 && n <= static_cast<unsigned long long>(kMaxThreads) ? static_cast<int>(n) : -1;
+}
 
 // Reads and validates a scene file. Throws ParseError (JSON syntax, with line) or ConfigError
 // (unknown key with a suggestion, wrong type, out-of-range value, missing file; with key path).
@@ -277,6 +292,17 @@ void visit(V& v, Scene& s) {
   v.field("frame_time", s.frame_time, core::Range::positive(), "s", "time per frame");
   v.field("frame_steps", s.frame_steps, core::Range::at_least(1), "", "time steps per frame");
   v.field("end_frame", s.end_frame, core::Range::at_least(0), "", "last frame");
+  {
+    // An integer >= 1, or "all" (the default: every core, oneTBB's default); written the same way.
+    core::json threads = s.threads > 0 ? core::json(s.threads) : core::json(kAllThreads);
+    v.field("threads", threads,
+            "threads of the parallel loops: an integer >= 1, or \"all\" (every core); results do not depend on it");
+    const int n = threads_from_json(threads);
+    v.check(n >= 0, "threads",
+            "expected an integer in [1, " + std::to_string(kMaxThreads) + "] or \"" + kAllThreads + "\", got " +
+                threads.dump());
+    if (n >= 0) s.threads = n;
+  }
   v.object("integrator", s.integrator, "implicit integrator");
   v.object("solver", s.solver, "augmented-Lagrangian solver");
   v.object("collision", s.collision, "collisions");

@@ -32,6 +32,17 @@ class Bvh {
   // Calls f(i, j), i < j, for every overlapping pair within this tree.
   template <class F>
   void self_overlaps(F&& f) const;
+  // The traversals above split into independent parts, for running them in parallel: node
+  // pairs (this tree's node, other's node) from the first levels of the traversal, expanded
+  // breadth-first in a fixed order until there are at least `parts` of them (or none can be
+  // expanded); the traversals from them (overlaps_from, self_overlaps_from) together report
+  // exactly the pairs of the whole traversal. The split depends on the trees only.
+  std::vector<std::array<int, 2>> split_overlaps(const Bvh& other, std::size_t parts) const;
+  std::vector<std::array<int, 2>> split_self_overlaps(std::size_t parts) const;
+  template <class F>
+  void overlaps_from(const Bvh& other, std::array<int, 2> start, F&& f) const;
+  template <class F>
+  void self_overlaps_from(std::array<int, 2> start, F&& f) const;
 
  private:
   struct Node {
@@ -40,6 +51,8 @@ class Bvh {
     int begin = 0, end = 0;     // leaf: primitives order_[begin, end)
   };
   int build_node(const std::vector<Aabb>& boxes, int begin, int end);
+  // One step of splitting a traversal of (this node a, other's node b); whether it expanded.
+  bool split_pair(const Bvh& other, std::array<int, 2> ab, std::vector<std::array<int, 2>>& next) const;
   std::vector<Node> nodes_;
   std::vector<int> order_;
   std::vector<Aabb> leaf_boxes_;  // the boxes of the primitives, in order_
@@ -75,7 +88,9 @@ class SweptMesh {
   Bvh vertex_bvh_, edge_bvh_, face_bvh_;
 };
 
-// Candidate pairs, sorted. Between two meshes A and B: vertex_face holds (vertex of A, face of
+// Candidate pairs, sorted. The traversals run in parallel from a fixed split (split_overlaps),
+// each part into its own buffer (core/parallel.hpp); the pairs are then sorted, so the lists are
+// the same for any thread count. Between two meshes A and B: vertex_face holds (vertex of A, face of
 // B), face_vertex (face of A, vertex of B), edge_edge (edge of A, edge of B), edges indexing
 // SweptMesh::edges(). Within one mesh: vertex_face (vertex, face) with the vertex not a corner
 // of the face, edge_edge (e, f) with e < f and no shared vertex; face_vertex is empty.
@@ -93,7 +108,12 @@ std::vector<std::array<int, 2>> self_face_pairs(const SweptMesh& mesh);
 template <class F>
 void Bvh::overlaps(const Bvh& other, F&& f) const {
   if (nodes_.empty() || other.nodes_.empty()) return;
-  std::vector<std::array<int, 2>> stack{{0, 0}};
+  overlaps_from(other, {0, 0}, f);
+}
+
+template <class F>
+void Bvh::overlaps_from(const Bvh& other, std::array<int, 2> start, F&& f) const {
+  std::vector<std::array<int, 2>> stack{start};
   while (!stack.empty()) {
     const auto [a, b] = stack.back();
     stack.pop_back();
@@ -116,8 +136,13 @@ void Bvh::overlaps(const Bvh& other, F&& f) const {
 template <class F>
 void Bvh::self_overlaps(F&& f) const {
   if (nodes_.empty()) return;
+  self_overlaps_from({0, 0}, f);
+}
+
+template <class F>
+void Bvh::self_overlaps_from(std::array<int, 2> start, F&& f) const {
   // (a, a) visits the pairs within node a; (a, b), a != b, the pairs across two disjoint nodes.
-  std::vector<std::array<int, 2>> stack{{0, 0}};
+  std::vector<std::array<int, 2>> stack{start};
   while (!stack.empty()) {
     const auto [a, b] = stack.back();
     stack.pop_back();

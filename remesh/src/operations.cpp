@@ -178,6 +178,11 @@ OpStatus MeshOperations::can_flip(EdgeId e) const {
   if (CGAL::orientation(mesh_.u(k), mesh_.u(l), mesh_.u(j)) != CGAL::POSITIVE ||
       CGAL::orientation(mesh_.u(l), mesh_.u(k), mesh_.u(i)) != CGAL::POSITIVE)
     return OpStatus::Inverted;
+  // The new diagonal's size is edge_size(k, l) after the flip too (vertex tensors do not change).
+  // Guarded, a flip never turns a valid edge (size <= 1) into an invalid one, so once every edge
+  // is <= 1 flips keep it so (the remesher's postcondition, remesher.hpp). An invalid edge may
+  // still flip (the split loop splits whatever it becomes).
+  if (flip_size_guard_ && edge_size(i, j) <= 1 && edge_size(k, l) > 1) return OpStatus::EdgeTooLong;
   return OpStatus::Done;
 }
 

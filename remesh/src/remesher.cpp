@@ -4,6 +4,7 @@
 #include <CGAL/boost/graph/iterator.h>
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <vector>
 
@@ -80,6 +81,45 @@ long flip_edges(MeshOperations& ops, std::vector<FaceId> active, long& caps) {
   return flips;
 }
 
+// Size of the edge (a, b) in the metric M (sqrt(u_abᵀ M u_ab)).
+double size_in(const core::ClothMesh& cm, const core::SizingTensor& M, VertexId a, VertexId b) {
+  const Eigen::Vector2d d(cm.u(a).x() - cm.u(b).x(), cm.u(a).y() - cm.u(b).y());
+  return std::sqrt(std::max(0.0, d.dot(M * d)));
+}
+
+// The edge the split loop splits for the invalid edge e: e itself, unless a triangle on e has
+// another edge f = (p, q) that is valid by its endpoints' tensors (edge_size <= 1) but has
+// size > `limit` in Q = (M_p + M_q + 2 M_r) / 4, r the triangle's third vertex (an endpoint of
+// e); then the largest such f (ties by vertex indices). Q is the mean of the metrics of the
+// two edges (p, r) and (r, q), so with limit 2 (the triangle inequality) no apex r with that
+// tensor can make both of them valid: every triangle on f keeps an invalid edge. That happens
+// where the tensors jump (f on a boundary whose vertices have other tensors than those just
+// inside): splitting e then only moves the apex toward f, round after round, until a rounded
+// midpoint refuses the split, and the loop never converges. An f that is invalid itself is left
+// to the loop (it is a candidate anyway), so on a constant field the redirect never acts.
+EdgeId split_target(const MeshOperations& ops, const core::ClothMesh& cm, EdgeId e, double limit) {
+  const Mesh& m = cm.mesh();
+  EdgeId best = e;
+  double best_size = 0;
+  std::pair<std::uint32_t, std::uint32_t> best_key{};
+  for (HalfedgeId h : {m.halfedge(e), m.opposite(m.halfedge(e))}) {
+    if (m.is_border(h)) continue;
+    for (HalfedgeId g : {m.next(h), m.prev(h)}) {
+      const VertexId p = m.source(g), q = m.target(g), r = m.target(m.next(g));
+      const core::SizingTensor Q = (cm.sizing(p) + cm.sizing(q) + 2 * cm.sizing(r)) / 4;
+      const double s = size_in(cm, Q, p, q);
+      if (s <= limit || ops.edge_size(g) > 1) continue;
+      const auto key = edge_key(m, m.edge(g));
+      if (s > best_size || (s == best_size && key < best_key)) {
+        best = m.edge(g);
+        best_size = s;
+        best_key = key;
+      }
+    }
+  }
+  return best;
+}
+
 std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
   std::vector<FaceId> fs;
   for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
@@ -119,7 +159,18 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
     for (const auto& [neg_s, a, b] : invalid) {
       HalfedgeId h = m.halfedge(VertexId(a), VertexId(b));
       if (h == Mesh::null_halfedge() || ops.edge_size(h) <= 1) continue;
-      SplitResult r = ops.split(m.edge(h));
+      // A triangle on the edge whose other edge is valid by its endpoints but cannot be the
+      // edge of a valid triangle splits that one first (split_target); the invalid edge stays
+      // a candidate for the next round. When the redirected split is
+      // refused (a rounded midpoint), the invalid edge is split instead.
+      const EdgeId e = m.edge(h), t = split_target(ops, cm, e, params.split_redirect_size);
+      SplitResult r = ops.split(t);
+      if (t != e) {
+        if (r.status == OpStatus::Done)
+          ++st.split_redirects;
+        else
+          r = ops.split(e);
+      }
       if (r.status != OpStatus::Done) continue;
       ++st.splits;
       st.flips += flip_edges(ops, faces_around(m, r.vertex), st.flip_caps);
@@ -136,6 +187,8 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
                       " edges are still longer than 1 in the metric after " + std::to_string(params.split_rounds_max) +
                       " split rounds (" + std::to_string(st.splits) + " splits); raise remesh.split_rounds_max");
   }
+  // Every edge is <= 1 now: from here on flips keep it so (the postcondition, remesher.hpp).
+  ops.guard_flip_sizes(true);
   // Collapse loop: scan faces, try each edge in either direction, take the first legal
   // collapse, flip locally (§3 step 4).
   for (; st.collapse_rounds < params.collapse_rounds_max; ++st.collapse_rounds) {
@@ -190,6 +243,15 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       st.flips += flip_edges(ops, all, st.flip_caps);
     }
   }
+  // Postcondition (remesher.hpp): every edge <= 1 in the metric. Guaranteed by the operations'
+  // legality rules; checked here because a violation is a bug that quality telemetry would
+  // otherwise only show as a share below 1.
+  for (EdgeId e : m.edges()) st.invalid_edges_left += ops.edge_size(m.halfedge(e)) > 1;
+  if (st.invalid_edges_left > 0)
+    throw RemeshError("remesh postcondition failed: " + std::to_string(st.invalid_edges_left) +
+                      " edges are longer than 1 in the metric after the collapse loop (" +
+                      std::to_string(st.collapses) + " collapses, " + std::to_string(st.flips) +
+                      " flips); this is a bug in the remesher");
   cm.collect_garbage();
   return st;
 }

@@ -186,6 +186,43 @@ TEST(Flip, RefusesBoundaryDuplicateAndInverted) {
   EXPECT_TRUE(core::check_invariants(fan).ok());
 }
 
+// A flip never turns a valid edge (size <= 1) into an invalid one (remesher.hpp postcondition):
+// the new diagonal's size is edge_size(k, l), the same tensors before and after the flip.
+TEST(Flip, RefusesANewDiagonalLongerThanOneFromAValidEdge) {
+  // Skinny at k, so the Delaunay test wants the flip at any scale; |ij| = 2, |kl| = 3.1.
+  struct Case {
+    double scale;     // M = scale² I: sizes are scale × Euclidean lengths
+    OpStatus expect;
+  };
+  for (Case c : {Case{0.45, OpStatus::EdgeTooLong},  // ij 0.9 -> kl 1.395: refused
+                 Case{0.3, OpStatus::Done},          // ij 0.6 -> kl 0.93: valid to valid
+                 Case{0.6, OpStatus::Done}}) {       // ij 1.2 -> kl 1.86: already invalid, may flip
+    for (bool reverse : {false, true}) {
+      ClothMesh m = pair({1, 0.1}, {1, -3}, reverse);
+      set_sizing(m, c.scale * c.scale * core::SizingTensor::Identity());
+      MeshOperations ops(m, RemeshParams{});
+      EXPECT_FALSE(ops.flip_sizes_guarded());  // off until the remesher's split loop has converged
+      EXPECT_EQ(ops.can_flip(shared_edge(m)), OpStatus::Done) << c.scale;
+      ops.guard_flip_sizes(true);
+      const core::EdgeId e = shared_edge(m);
+      EXPECT_TRUE(ops.should_flip(e)) << c.scale;
+      const double before = ops.edge_size(m.mesh().halfedge(e));
+      const double diagonal = ops.edge_size(VertexId(2), VertexId(3));
+      EXPECT_EQ(ops.can_flip(e), c.expect) << c.scale << " reverse " << reverse;
+      EXPECT_EQ(ops.flip(e), c.expect) << c.scale << " reverse " << reverse;
+      const HalfedgeId kl = m.mesh().halfedge(VertexId(2), VertexId(3));
+      if (c.expect == OpStatus::Done) {
+        ASSERT_NE(kl, Mesh::null_halfedge());
+        EXPECT_EQ(ops.edge_size(kl), diagonal);  // the size the check used is the size after
+      } else {
+        EXPECT_EQ(kl, Mesh::null_halfedge());
+        EXPECT_EQ(ops.edge_size(m.mesh().halfedge(shared_edge(m))), before);
+      }
+      EXPECT_TRUE(core::check_invariants(m).ok());
+    }
+  }
+}
+
 TEST(Collapse, InteriorCollapseKeepsTargetAttributes) {
   ClothMesh m = sheet(4);
   auto ref = core::make_reference(m);

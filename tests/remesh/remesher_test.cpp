@@ -137,6 +137,159 @@ TEST(Remesher, DynamicSizingRefinesWhereTheSheetBends) {
     if (a.x() == b.x()) ly = std::max(ly, std::abs(a.y() - b.y()));
   }
   EXPECT_LT(lx, ly);
+  EXPECT_LE(measure_quality(m).edge_size.max, 1.0);  // the postcondition (remesher.hpp)
+}
+
+// The remesher's postcondition (remesher.hpp): after every remesh, EVERY edge has size <= 1 in
+// the metric. Over uniform, anisotropic (5:1 and 10:1 at several angles) and graded fields, from
+// a coarse, a medium and a fine start (refinement- and collapse-driven), with and without vertex
+// relaxation, and remeshing an adapted mesh to the next field (collapse-loop flips).
+namespace {
+
+const char* const kPostconditionSpecs[] = {
+    "0.05",           "0.2,0.02,0",      "0.2,0.02,30",     "0.2,0.02,45",       "0.2,0.02,60",
+    "0.2,0.02,90",    "0.1,0.01,30",     "0.08,0.03,20",    "0.1,0.02,-15",      "graded:0.02,0.1",
+    "graded:0.01,0.2", "graded:0.03,0.15,0.2,0.6",
+};
+
+void expect_every_edge_at_most_one(const ClothMesh& m, const std::string& what) {
+  QualityReport q = measure_quality(m);
+  EXPECT_LE(q.edge_size.max, 1.0) << what;
+  EXPECT_EQ(q.edge_size.share_le_1, 1.0) << what;
+}
+
+}  // namespace
+
+TEST(RemesherPostcondition, EveryEdgeAtMostOneForStaticFields) {
+  for (const char* spec : kPostconditionSpecs) {
+    MetricField metric = parse_size_spec(spec);
+    for (int n : {2, 7, 24}) {
+      for (bool relax : {false, true}) {
+        ClothMesh m = unit_square(n);
+        auto ref = core::make_reference(m);
+        RemeshParams p;
+        p.relax_vertices = relax;
+        const std::string what = std::string(spec) + " from " + std::to_string(n) + "x" + std::to_string(n) +
+                                 (relax ? " relaxed" : "");
+        RemeshStats st;
+        ASSERT_NO_THROW(st = remesh_static(m, p, metric)) << what;
+        EXPECT_EQ(st.invalid_edges_left, 0) << what;
+        expect_every_edge_at_most_one(m, what);
+        auto rep = core::check_invariants(m, &ref);
+        ASSERT_TRUE(rep.ok()) << what << ": " << core::format_violations(rep.violations);
+      }
+    }
+  }
+}
+
+// Fields whose tensors change fast across a few edges (as dynamic sizing does near a fold or an
+// obstacle): a size step, a steep ramp, and anisotropy whose direction turns across the sheet.
+TEST(RemesherPostcondition, EveryEdgeAtMostOneForFieldsThatChangeFast) {
+  const std::pair<const char*, MetricField> fields[] = {
+      {"step 0.01 | 0.2", [](const Eigen::Vector2d& u) { return uniform_metric(u.x() < 0.5 ? 0.01 : 0.2)(u); }},
+      {"steep ramp", parse_size_spec("graded:0.01,0.2,0.45,0.55")},
+      {"turning 10:1", [](const Eigen::Vector2d& u) { return anisotropic_metric(0.2, 0.02, 180 * u.x())(u); }},
+      {"checkerboard 5:1 at 0/90", [](const Eigen::Vector2d& u) {
+         const int c = static_cast<int>(std::floor(4 * u.x()) + std::floor(4 * u.y()));
+         return anisotropic_metric(0.1, 0.02, c % 2 ? 90 : 0)(u);
+       }},
+      {"checkerboard 10:1 at 30/120, sizes differ", [](const Eigen::Vector2d& u) {
+         const int c = static_cast<int>(std::floor(5 * u.x()) + std::floor(5 * u.y()));
+         return c % 2 ? anisotropic_metric(0.2, 0.02, 30)(u) : anisotropic_metric(0.05, 0.01, 120)(u);
+       }},
+  };
+  for (const auto& [name, metric] : fields)
+    for (int n : {2, 24}) {
+      ClothMesh m = unit_square(n);
+      auto ref = core::make_reference(m);
+      const std::string what = std::string(name) + " from " + std::to_string(n) + "x" + std::to_string(n);
+      ASSERT_NO_THROW(remesh_static(m, RemeshParams{}, metric)) << what;
+      expect_every_edge_at_most_one(m, what);
+      auto rep = core::check_invariants(m, &ref);
+      ASSERT_TRUE(rep.ok()) << what << ": " << core::format_violations(rep.violations);
+    }
+}
+
+// The split loop's redirect (RemeshParams::split_redirect_size): a field whose
+// tensors on the boundary lines y = 1 and x = 1 differ from those just inside (5:1 at 0° there,
+// at 90° inside). A boundary edge is valid by its own endpoints' tensors, but any triangle on it
+// has an edge to its apex that crosses the jump and is invalid; splitting only that edge moves
+// the apex toward the boundary forever. Splitting the boundary edge first converges.
+TEST(RemesherSplitRedirect, ConvergesWhereTheTensorsJumpAtTheBoundary) {
+  const MetricField metric = [](const Eigen::Vector2d& u) {
+    return anisotropic_metric(0.1, 0.02, u.x() == 1 || u.y() == 1 ? 0 : 90)(u);
+  };
+  {
+    ClothMesh m = unit_square(2);
+    RemeshParams off;
+    off.split_redirect_size = 1e30;
+    EXPECT_THROW(remesh_static(m, off, metric), RemeshError);  // the loop without the redirect
+  }
+  ClothMesh m = unit_square(2);
+  auto ref = core::make_reference(m);
+  RemeshStats st;
+  ASSERT_NO_THROW(st = remesh_static(m, RemeshParams{}, metric));
+  EXPECT_GT(st.split_redirects, 0);
+  EXPECT_LT(st.split_rounds, RemeshParams{}.split_rounds_max / 2);
+  expect_every_edge_at_most_one(m, "boundary jump");
+  auto rep = core::check_invariants(m, &ref);
+  ASSERT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+}
+
+TEST(RemesherSplitRedirect, NeverActsOnAConstantField) {
+  // Both sizes of an edge agree on a constant field: a longer edge is invalid itself.
+  for (const char* spec : {"0.05", "0.2,0.02,0", "0.2,0.02,30", "0.1,0.01,30", "0.1,0.02,-15"})
+    for (int n : {2, 7, 24}) {
+      ClothMesh m = unit_square(n);
+      RemeshStats st = remesh_static(m, RemeshParams{}, parse_size_spec(spec));
+      EXPECT_EQ(st.split_redirects, 0) << spec << " from " << n << "x" << n;
+    }
+}
+
+TEST(RemesherPostcondition, EveryEdgeAtMostOneWhenAnAdaptedMeshFollowsTheNextField) {
+  // Each remesh starts from the mesh adapted to the previous field, so the collapse loop (and
+  // its local flips) does much of the work, as in a dynamic run.
+  ClothMesh m = unit_square(2);
+  auto ref = core::make_reference(m);
+  long collapses = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (const char* spec : kPostconditionSpecs) {
+      RemeshStats st = remesh_static(m, RemeshParams{}, parse_size_spec(spec));
+      collapses += st.collapses;
+      expect_every_edge_at_most_one(m, std::string("then ") + spec);
+      auto rep = core::check_invariants(m, &ref);
+      ASSERT_TRUE(rep.ok()) << spec << ": " << core::format_violations(rep.violations);
+    }
+  EXPECT_GT(collapses, 1000);
+}
+
+TEST(RemesherPostcondition, EveryEdgeAtMostOneInDynamicRemeshing) {
+  // A travelling wave across the sheet, remeshed every "frame" with the dynamic sizing field
+  // (curvature and velocity criteria): regions refine as the crest arrives and coarsen after it.
+  ClothMesh m = unit_square(4);
+  auto ref = core::make_reference(m);
+  RemeshParams p;
+  p.sizing.size_min = 0.01;
+  long collapses = 0, splits = 0;
+  for (int frame = 0; frame < 16; ++frame) {
+    const double phase = 0.7 * frame, amplitude = 0.05;
+    for (core::VertexId v : m.mesh().vertices()) {
+      const double ux = m.u(v).x(), uy = m.u(v).y();
+      const double arg = 2 * M_PI * (3 * ux + 1 * uy) - phase;
+      m.x(v) = core::Point3(ux, uy, amplitude * std::sin(arg));
+      m.x0(v) = m.x(v);
+      m.velocity(v) = core::Vector3(0, 0, -amplitude * std::cos(arg) * 0.5 / 0.04);
+    }
+    RemeshStats st;
+    ASSERT_NO_THROW(st = remesh::remesh(m, p)) << "frame " << frame;
+    splits += st.splits;
+    collapses += st.collapses;
+    expect_every_edge_at_most_one(m, "frame " + std::to_string(frame));
+    auto rep = core::check_invariants(m, &ref);
+    ASSERT_TRUE(rep.ok()) << "frame " << frame << ": " << core::format_violations(rep.violations);
+  }
+  EXPECT_GT(splits, 100);
+  EXPECT_GT(collapses, 100);
 }
 
 TEST(Quality, RightTrianglesAndJsonNames) {

@@ -57,7 +57,7 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
     return 1;
   }
   core::write_obj(mesh, args.get("o"));
-  core::json j = {{"splits", st.splits}, {"flips", st.flips}, {"collapses", st.collapses},
+  core::json j = {{"splits", st.splits}, {"split_redirects", st.split_redirects}, {"flips", st.flips}, {"collapses", st.collapses},
                   {"relocations", st.relocations}, {"estimated_faces", st.estimated_faces}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
                   {"flip_caps", st.flip_caps}, {"collapses_left", st.collapses_left},
                   {"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"output", args.get("o")}};

@@ -24,7 +24,8 @@ enum class OpStatus {
   BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
   LinkCondition,       // collapse: the result would not be a 2-manifold
   LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min
-  EdgeTooLong,         // collapse: a new edge has size > 1 - α
+  EdgeTooLong,         // collapse: a new edge has size > 1 - α; flip: the new diagonal has
+                       // size > 1 and the edge it replaces <= 1; relocate: an edge > 1
   Removed,             // the element no longer exists
   NoImprovement,       // relocate: the move would not improve the worst metric angle
   OutsideStar,         // relocate: the target lies outside the vertex's star
@@ -72,10 +73,18 @@ class MeshOperations {
   // False for boundary edges.
   bool should_flip(core::EdgeId e) const;
   // Flips the edge when legal (interior, new diagonal absent, both new triangles positively
-  // oriented in u by the exact predicate). Does not look at the Delaunay test.
+  // oriented in u by the exact predicate). With the size guard on (guard_flip_sizes), a valid
+  // edge, size <= 1, is also never replaced by a new diagonal (k, l) of size > 1 (EdgeTooLong):
+  // a flip then never adds an edge longer than 1, and on a mesh whose edges are all <= 1 keeps
+  // them so. Does not look at the Delaunay test.
   OpStatus flip(core::EdgeId e);
   // The legality checks of flip() without changing the mesh.
   OpStatus can_flip(core::EdgeId e) const;
+  // The flip size guard (off at construction). The remesher turns it on once its split loop has
+  // made every edge <= 1: while edges > 1 remain, unguarded flips let the split loop converge on
+  // fields that change fast across a few edges; after it, guarded flips keep every edge <= 1.
+  void guard_flip_sizes(bool on) { flip_size_guard_ = on; }
+  bool flip_sizes_guarded() const { return flip_size_guard_; }
   // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
@@ -89,6 +98,7 @@ class MeshOperations {
   core::ClothMesh& mesh_;
   RemeshParams params_;
   AttributeTransfer transfer_;
+  bool flip_size_guard_ = false;
 };
 
 // Material-space aspect ratio 12√3 A / P² of the triangle (a, b, c) (1 for equilateral).

@@ -42,6 +42,15 @@ struct RemeshParams {
   // Loop bounds: a loop that reaches its bound with work left throws RemeshError naming it.
   double flip_round_factor = 3.0;      // flip rounds capped at this × #vertices
   int split_rounds_max = 64;           // split loop passes before giving up
+  // Split redirect of the split loop (remesher.cpp, split_target): for an invalid edge e whose
+  // triangle has an edge f = (p, q) that is valid by its endpoints' tensors but has size > this
+  // in the mean metric of the triangle's two other edges, (M_p + M_q + 2 M_r) / 4, f is split
+  // first. At 2 (the triangle inequality) no apex with r's tensor makes both other edges valid,
+  // so splitting e alone would push the apex toward f round after round without converging
+  // (where tensors jump, e.g. a boundary whose vertices have other tensors than those just
+  // inside). Never acts on a constant field (f would be invalid itself); a large value turns
+  // it off.
+  double split_redirect_size = 2.0;
   int collapse_rounds_max = 64;        // collapse loop passes before giving up
   // Most triangles a remesh (and a generated sheet) may create: refused up front when the
   // estimate from the size field's metric area exceeds it, and during splitting when the mesh
@@ -86,6 +95,8 @@ void visit(V& v, RemeshParams& p) {
   v.field("collapse_hysteresis", p.collapse_hysteresis, core::Range::closed(0, 0.5), "", "α, collapse hysteresis");
   v.field("flip_round_factor", p.flip_round_factor, core::Range::positive(), "", "flip rounds cap / #vertices");
   v.field("split_rounds_max", p.split_rounds_max, core::Range::at_least(1), "", "split passes cap");
+  v.field("split_redirect_size", p.split_redirect_size, core::Range::at_least(1), "",
+          "split a valid edge of an invalid edge's triangle first when its size in the metric of the triangle's other two edges exceeds this");
   v.field("collapse_rounds_max", p.collapse_rounds_max, core::Range::at_least(1), "", "collapse passes cap");
   v.field("max_faces", p.max_faces, core::Range::at_least(1), "",
           "most triangles remeshing (or the cloth's generated sheet) may create; refused up front from the estimate");

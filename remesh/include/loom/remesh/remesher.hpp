@@ -5,6 +5,19 @@
 // collapse_rounds_max). Refuses up front (RemeshError) a remesh whose estimated triangle count
 // exceeds max_faces (face_estimate.hpp), and stops the split loop if the mesh grows past it. Deterministic: candidates are ordered by size and then by vertex
 // indices (never by address), so the same input gives the same mesh, bit for bit.
+//
+// Split loop: each invalid edge is split at its midpoint, except that when a triangle on it has
+// an edge that is valid by its endpoints' tensors but longer than split_redirect_size in the
+// mean metric of the triangle's two other edges (no apex can make both valid), that edge is
+// split first (where the tensors jump; without it the loop cannot converge there).
+//
+// Postcondition: when remesh() or remesh_static() returns, EVERY edge has size <= 1 in the metric
+// (MeshOperations::edge_size, the mean of its endpoints' sizing tensors, as measure_quality
+// reports it). The split loop ends only when no edge is > 1 (else it throws); after it, no
+// operation creates one: a collapse keeps new edges <= 1 - α, a flip (size guard on from here,
+// MeshOperations::guard_flip_sizes) never replaces an edge <= 1 by one > 1, a relocation refuses
+// edges > 1, and vertex tensors do not change. The remesher checks this before it returns and
+// throws RemeshError if it does not hold (a bug).
 // CGAL-free header.
 #include "loom/remesh/params.hpp"
 #include "loom/remesh/size_spec.hpp"
@@ -18,6 +31,8 @@ namespace loom::remesh {
 
 struct RemeshStats {
   long splits = 0;
+  long split_redirects = 0;         // splits of a valid edge of an invalid edge's triangle
+                                    // (RemeshParams::split_redirect_size), counted in splits
   long flips = 0;
   long collapses = 0;
   long relocations = 0;             // vertex moves (research option relax_vertices)
@@ -26,6 +41,7 @@ struct RemeshStats {
   double estimated_faces = 0;       // the up-front estimate of the triangle count (face_estimate.hpp)
   bool split_converged = false;     // no edge of size > 1 left (always true on return)
   long invalid_edges_left = 0;      // edges of size > 1 when the split loop hit split_rounds_max
+                                    // or the final postcondition check failed (0 on return)
   SizingStats sizing;               // what drove the sizing field (dynamic remeshing only)
   bool collapse_converged = false;  // no legal collapse left when the loop ended
   // Loop bounds that were hit (the mesh stays valid; callers report them): flip loops stopped by

@@ -155,3 +155,61 @@ TEST(ImpactZones, RandomDropsOntoSphereNeverPenetrate) {
     EXPECT_EQ(penetrations(s, obs), 0) << "trial " << trial;
   }
 }
+
+namespace {
+
+// A 2 x 2 m plate at height z0 -> z1 over the step, its faces' normals along +z (up) or -z.
+ObstacleStep moving_plate(double z0, double z1, bool up) {
+  ObstacleStep o;
+  o.x0.resize(4, 3);
+  o.x0 << -1, -1, z0, 1, -1, z0, 1, 1, z0, -1, 1, z0;
+  o.x1 = o.x0;
+  o.x1.col(2).setConstant(z1);
+  o.faces.resize(2, 3);
+  if (up) o.faces << 0, 1, 2, 0, 2, 3;
+  else o.faces << 0, 2, 1, 0, 3, 2;
+  return o;
+}
+
+}  // namespace
+
+TEST(ImpactZones, InfeasibleZonesStopAfterTheFailedRoundsBound) {
+  // A vice: a plate facing down sweeps from 1 cm above a resting sheet to 1 cm below it while a
+  // plate facing up sweeps from 1 cm below to 1 cm above. Every sheet vertex must end below the
+  // first and above the second: the zone constraints contradict each other by 2 cm, so every
+  // zone solve leaves a violation far above δ.
+  const std::vector<ObstacleStep> obs = {moving_plate(0.01, -0.01, false), moving_plate(-0.01, 0.01, true)};
+  const double dt = 0.01;
+  CollisionParams cp;
+  {
+    State s = sheet_state(2, 0.2, Eigen::Vector3d(-0.1, -0.1, 0));
+    ImpactZoneReport r = resolve_impacts(s, obs, dt, cp, ConstraintSolverParams{}, collision::CcdParams{});
+    EXPECT_FALSE(r.converged);
+    EXPECT_TRUE(r.failed_solves);
+    EXPECT_EQ(r.rounds, cp.impact_zone_failed_rounds) << "stops after impact_zone_failed_rounds failed rounds";
+    EXPECT_GT(r.worst_violation, cp.projection_thickness);
+  }
+  {
+    // With the bound above the rounds cap, the loop spends every round as before.
+    cp.impact_zone_failed_rounds = 1000;
+    cp.impact_zone_rounds = 7;
+    State s = sheet_state(2, 0.2, Eigen::Vector3d(-0.1, -0.1, 0));
+    ImpactZoneReport r = resolve_impacts(s, obs, dt, cp, ConstraintSolverParams{}, collision::CcdParams{});
+    EXPECT_FALSE(r.converged);
+    EXPECT_FALSE(r.failed_solves);
+    EXPECT_EQ(r.rounds, 7);
+  }
+}
+
+TEST(ImpactZones, FeasibleZonesAreNotCutShortByTheFailedRoundsBound) {
+  // One plate only: the same sweep is resolvable, and the bound of one failed round changes nothing.
+  const std::vector<ObstacleStep> obs = {moving_plate(-0.01, 0.01, true)};
+  CollisionParams cp;
+  cp.impact_zone_failed_rounds = 1;
+  State s = sheet_state(2, 0.2, Eigen::Vector3d(-0.1, -0.1, 0));
+  ImpactZoneReport r = resolve_impacts(s, obs, 0.01, cp, ConstraintSolverParams{}, collision::CcdParams{});
+  EXPECT_TRUE(r.converged);
+  EXPECT_FALSE(r.failed_solves);
+  EXPECT_EQ(penetrations(s, obs), 0);
+  for (int i = 0; i < s.num_vertices(); ++i) EXPECT_GE(s.x(i, 2), 0.01 + cp.projection_thickness * (1 - 1e-3)) << i;
+}

@@ -122,7 +122,12 @@ void CollisionStage::step(Simulation& sim, int c, double t, double dt) {
   extra["impact_zone_rounds"] = extra.value("impact_zone_rounds", 0) + r.rounds;
   extra["impact_zone_iterations"] = extra.value("impact_zone_iterations", 0) + r.solver_iterations;
   if (!r.converged) {
-    throw SolverError("impact zones did not converge in " + std::to_string(r.rounds) + " rounds (" +
+    throw SolverError("impact zones did not converge in " + std::to_string(r.rounds) + " rounds" +
+                      (r.failed_solves ? " (stopped: " + std::to_string(params_.impact_zone_failed_rounds) +
+                                             " consecutive rounds of zone solves left primitives crossing; "
+                                             "collision.impact_zone_failed_rounds)"
+                                       : std::string()) +
+                      " (" +
                       std::to_string(r.impacts) + " impacts; worst violation " + num(r.worst_violation) + " m" +
                       (r.worst_vertex >= 0 ? " at vertex " + std::to_string(r.worst_vertex) : std::string()) +
                       (r.impact_vertex >= 0 ? "; still colliding at vertex " + std::to_string(r.impact_vertex) : std::string()) +

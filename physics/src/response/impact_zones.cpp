@@ -152,6 +152,7 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
   // trajectories the last detection found free of impacts, so later rounds skip it.
   std::vector<std::uint8_t> moved(n, 0);
 
+  int failed_rounds = 0;  // consecutive rounds with a zone solve that left its primitives crossing
   for (int round = 0; round < cp.impact_zone_rounds; ++round) {
     // After the first round only pairs with a vertex the last solve moved can have changed.
     auto t0 = Clock::now();
@@ -198,6 +199,7 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
         }
     rep.zones = static_cast<int>(zone_constraints.size());
     const SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
+    double round_violation = 0;
     for (const auto& [root, cons] : zone_constraints) {
       SeparationProblem problem(cons, cloth, predicted, cp.projection_thickness);
       const std::vector<int>& verts = problem.vertices();
@@ -207,6 +209,7 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
       ConstraintReport cr = solve_augmented_lagrangian(problem, z, solver);
       rep.seconds_solve += seconds_since(t1);
       rep.solver_iterations += cr.inner_iterations;
+      round_violation = std::max(round_violation, cr.violation);
       if (cr.violation > rep.worst_violation && cr.worst_constraint >= 0) {
         rep.worst_violation = cr.violation;
         for (int v : cons[cr.worst_constraint].cloth)
@@ -219,6 +222,11 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
         if (s.x.row(verts[i]) != z.segment<3>(3 * i).transpose()) moved[verts[i]] = 1;
         s.x.row(verts[i]) = z.segment<3>(3 * i).transpose();
       }
+    }
+    failed_rounds = round_violation > cp.projection_thickness ? failed_rounds + 1 : 0;
+    if (failed_rounds >= cp.impact_zone_failed_rounds) {
+      rep.failed_solves = true;
+      break;
     }
   }
   if (!rep.converged) {  // the last round's solve may have cleared the trajectories: look again

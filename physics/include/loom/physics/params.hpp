@@ -106,6 +106,11 @@ struct CollisionParams {
   double friction_min_slip_speed = 1e-3;  // m/s, floor of |v_t| in c = μ f_n / |v_t|
   bool self_pairs_interior_only = true;  // self proximity: keep pairs with interior closest points only
   int impact_zone_rounds = 100;
+  // Consecutive rounds in which some zone's solve leaves a constraint violated by more than δ
+  // (its primitives still cross: the zone's constraints are infeasible, e.g. after an unstable
+  // step) before the detect/solve loop gives up as not converged, so that the step is retried
+  // with a halved dt at once instead of after impact_zone_rounds.
+  int impact_zone_failed_rounds = 3;
   int separation_rounds = 10;           // detect/solve rounds of separation after remeshing
   // When the separation after a remesh does not converge: true keeps the frame's pre-remesh mesh
   // (which the time step left free of intersections) and counts a rollback in telemetry; false
@@ -215,6 +220,9 @@ void visit(V& v, CollisionParams& p) {
           "cloth self-proximity keeps only pairs whose closest points are inside both primitives "
           "(drops in-plane neighbours two rings away; out-of-plane contacts stay covered)");
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
+  v.field("impact_zone_failed_rounds", p.impact_zone_failed_rounds, core::Range::at_least(1), "",
+          "consecutive rounds whose zone solves leave a violation above projection_thickness before the "
+          "impact zones give up (the step is then retried with a halved dt)");
   v.field("separation_rounds", p.separation_rounds, core::Range::at_least(1), "",
           "detect/solve rounds of the face-pair separation after remeshing (METHOD.md §3)");
   v.field("separation_rollback", p.separation_rollback,

@@ -58,6 +58,7 @@ struct ImpactZoneReport {
   int zones = 0;              // zones solved in the last round
   int solver_iterations = 0;  // augmented-Lagrangian inner iterations, summed
   bool converged = true;      // the last detection found no impact
+  bool failed_solves = false; // stopped after impact_zone_failed_rounds rounds of failed zone solves
   int unsolvable = 0;         // impacts with no free vertex (e.g. a pin inside an obstacle)
   double worst_violation = 0; // largest constraint violation left by a zone solve (m)
   int worst_vertex = -1;      // a cloth vertex of that constraint

@@ -69,11 +69,22 @@ void Integrator::iterate_contact(const State& state, const StepInputs& in, const
   // and a pair that is inactive at the predictor but active at an iterate has no stiffness in
   // it, so a step can overshoot; a rejected step ends the iterations with the best iterate, so
   // they never do worse than the linearised step.
+  const double range = 2 * in.forces.repulsion_thickness;  // d of the penalties (assembly.hpp)
+  auto max_vertex_norm = [&](const Eigen::VectorXd& u) {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m = std::max(m, u.segment<3>(3 * i).norm());
+    return m;
+  };
   Eigen::VectorXd r;
   double size = residual(dv, 0, r);
   for (int it = 1; it <= params_.contact_iterations; ++it) {
     const Eigen::VectorXd delta = solve_again(state, in, r);
     if (!delta.allFinite()) break;
+    // Trust region: the iteration corrects forces that act within the penalty's range d, so a
+    // correction moving a vertex by more than contact_trust_region x d in one iteration has left
+    // the range where the chord model means anything (a soft mode of the chord matrix excited by
+    // a large residual); the iterations end with the best iterate so far.
+    if (dt * max_vertex_norm(delta) > params_.contact_trust_region * range) break;
     const Eigen::VectorXd candidate = dv - delta;
     Eigen::VectorXd r_next;
     const double size_next = residual(candidate, it, r_next);

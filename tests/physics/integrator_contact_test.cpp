@@ -23,12 +23,14 @@ struct Pushed {
   double min_gap = 1e9;        // smallest height above the plane at a step end, after the start-up
   double last_correction = 0;  // the last step's final contact correction (m/s)
   int iterations = 0;          // contact iterations of the last step
+  int total_iterations = 0;    // contact iterations over the run
   double slide = 0;            // distance slid along x over the run (m)
 };
 
 // The plane z = h(t) rises at `speed` under gravity; the sheet starts `start_gap` above it with
 // vertical velocity `initial_vz` and slides sideways at 0.5 m/s (friction decides how long).
-Pushed push(int contact_iterations, double mu, double speed, int steps, double initial_vz, double start_gap) {
+Pushed push(int contact_iterations, double mu, double speed, int steps, double initial_vz, double start_gap,
+            double trust_region = IntegratorParams{}.contact_trust_region) {
   const double dt = 0.005;
   CollisionParams cp;
   cp.friction_obstacle = mu;
@@ -51,6 +53,7 @@ Pushed push(int contact_iterations, double mu, double speed, int steps, double i
   collision::SweptMesh cm(s.faces, s.num_vertices()), om(Eigen::MatrixXi(faces), 4);
   IntegratorParams ip;
   ip.contact_iterations = contact_iterations;
+  ip.contact_trust_region = trust_region;
   Integrator integ(ip);
   const double x_start = s.x.col(0).mean();
   Pushed out;
@@ -71,6 +74,7 @@ Pushed push(int contact_iterations, double mu, double speed, int steps, double i
     in.forces.friction_min_slip_speed = cp.friction_min_slip_speed;
     const StepReport r = integ.step(s, in);
     out.iterations = r.contact_iterations;
+    out.total_iterations += r.contact_iterations;
     out.last_correction = r.contact_correction;
     for (int i = 0; i < s.num_vertices(); ++i) out.min_gap = std::min(out.min_gap, s.x(i, 2) - (t + dt) * speed);
   }
@@ -99,4 +103,18 @@ TEST(IntegratorContact, FrictionUsesTheNormalForceTheStepTransmits) {
               0.25 / (2 * 0.3 * 9.8));
   EXPECT_NEAR(slippery.slide, 0.5 * 0.2, 0.005);
   EXPECT_NEAR(rough.slide, 0.25 / (2 * 0.3 * 9.8), 0.15 * 0.25 / (2 * 0.3 * 9.8));
+}
+
+TEST(IntegratorContact, TrustRegionEndsIterationsWhoseCorrectionLeavesThePenaltyRange) {
+  // The fast plane's first steps need corrections of a few mm, within the default trust region
+  // (10 x the 10 mm penalty range) but far beyond a region of 1e-4 x the range (1 µm): there the
+  // first correction is refused and every step keeps the linearised Δv, bit for bit.
+  const Pushed linear = push(0, 0.0, 4.0, 10, 0.0, 0.005);
+  const Pushed tight = push(8, 0.0, 4.0, 10, 0.0, 0.005, 1e-4);
+  const Pushed iterated = push(8, 0.0, 4.0, 10, 0.0, 0.005);
+  EXPECT_EQ(tight.total_iterations, 0);
+  EXPECT_EQ(tight.min_gap, linear.min_gap);
+  EXPECT_EQ(tight.slide, linear.slide);
+  EXPECT_GT(iterated.total_iterations, 0);
+  EXPECT_GT(iterated.min_gap, linear.min_gap);
 }

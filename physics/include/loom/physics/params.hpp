@@ -78,6 +78,9 @@ struct IntegratorParams {
   // into the obstacle and is caught by impact zones step after step. 0: one linearised step.
   int contact_iterations = 4;
   double contact_tolerance = 1e-3;
+  // A contact iteration whose correction moves some vertex by more than this multiple of the
+  // penalty range d = 2 x repulsion_thickness ends the iterations (the chord model is out of range).
+  double contact_trust_region = 10;
   // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
   double singular_pivot_ratio = 1e-14;
 };
@@ -189,6 +192,9 @@ void visit(V& v, IntegratorParams& p) {
           "chord iterations on the repulsion and friction terms after the linearised step (0: none)");
   v.field("contact_tolerance", p.contact_tolerance, core::Range::positive(), "m/s",
           "largest velocity correction at which the contact iterations stop");
+  v.field("contact_trust_region", p.contact_trust_region, core::Range::positive(), "",
+          "largest vertex displacement of one contact iteration, in units of the penalty range "
+          "2 x repulsion_thickness; a larger correction ends the iterations with the best iterate");
   v.field("singular_pivot_ratio", p.singular_pivot_ratio, core::Range::positive(), "",
           "smallest/largest LDLT pivot below which the system is singular");
 }

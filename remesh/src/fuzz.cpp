@@ -418,7 +418,8 @@ void validate(const FuzzOptions& o) {
   require(std::isfinite(o.metric_angle_deg), "metric_angle_deg must be finite");
   require(o.candidates >= 1, "candidates must be >= 1 (got " + std::to_string(o.candidates) + ")");
   for (auto [name, v] : {std::pair<const char*, double>{"flip_share", o.flip_share},
-                         {"counter_share", o.counter_share}, {"wild_share", o.wild_share}})
+                         {"relocate_share", o.relocate_share}, {"counter_share", o.counter_share},
+                         {"wild_share", o.wild_share}})
     require(v >= 0 && v <= 1, std::string(name) + " must lie in [0, 1] (got " + num(v) + ")");
   require(o.full_check_every >= 0, "full_check_every must be non-negative (got " + std::to_string(o.full_check_every) + ")");
 }
@@ -547,8 +548,25 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
   std::vector<Entry> counts_before, counts_after, values_before, values_after;
   std::vector<Violation> found, found_by_op;
   std::vector<VertexId> centres;
-  enum Kind { Split, Flip, Collapse };
-  static const char* kind_name[] = {"split", "flip", "collapse"};
+  enum Kind { Split, Flip, Collapse, Relocate };
+  static const char* kind_name[] = {"split", "flip", "collapse", "relocate"};
+  // Relocation targets: part of the way to the neighbours' centroid (guided), or a random point
+  // of the one-ring's bounding box grown by half its size on every side (unguided).
+  auto relocation_target = [&](VertexId v, bool guided) {
+    const Eigen::Vector2d uv = ev(cm.u(v));
+    Eigen::Vector2d c = Eigen::Vector2d::Zero(), lo = uv, hi = uv;
+    int n = 0;
+    for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+      const Eigen::Vector2d q = ev(cm.u(m.source(g)));
+      c += q, ++n;
+      lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    }
+    if (guided) return Eigen::Vector2d(uv + (1 - unit(rng)) * (c / n - uv));  // s in (0, 1]
+    const Eigen::Vector2d pad = 0.5 * (hi - lo);
+    lo -= pad, hi += pad;
+    const double tx = unit(rng), ty = unit(rng);
+    return Eigen::Vector2d(lo.x() + tx * (hi.x() - lo.x()), lo.y() + ty * (hi.y() - lo.y()));
+  };
 
   for (long i = 0; i < opt.ops; ++i) {
     const double faces = static_cast<double>(cm.num_faces());
@@ -559,10 +577,12 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
     Kind kind;
     const bool wild = unit(rng) < opt.wild_share;
     if (wild) {
-      kind = static_cast<Kind>(std::uniform_int_distribution<int>(0, 2)(rng));
+      kind = static_cast<Kind>(std::uniform_int_distribution<int>(0, 3)(rng));
       ++r.wild;
     } else if (unit(rng) < opt.flip_share) {
       kind = Flip;
+    } else if (unit(rng) < opt.relocate_share) {
+      kind = Relocate;
     } else {
       const bool with_phase = unit(rng) >= opt.counter_share;
       kind = growing == with_phase ? Split : Collapse;
@@ -571,7 +591,13 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
     else if (kind == Collapse && !may_collapse) kind = Split;
     EdgeId e;
     HalfedgeId h;
-    if (wild) {
+    VertexId moved;
+    Eigen::Vector2d to = Eigen::Vector2d::Zero();
+    if (kind == Relocate) {
+      e = random_edge();
+      moved = m.vertex(e, coin(rng));
+      to = relocation_target(moved, !wild);
+    } else if (wild) {
       e = random_edge();
       h = m.halfedge(e, coin(rng));
     } else if (kind == Flip) {
@@ -589,10 +615,14 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
     record_region(cm, region, values_before);
 
     std::string what = std::string(wild ? "wild " : "") + kind_name[kind] + " of ";
-    what += kind == Collapse ? "halfedge " + std::to_string(h.idx()) + " (vertex " + std::to_string(m.source(h).idx()) +
-                                   " into " + std::to_string(m.target(h).idx()) + ")"
-                             : "edge " + std::to_string(e.idx()) + " (vertices " +
-                                   std::to_string(m.vertex(e, 0).idx()) + "-" + std::to_string(m.vertex(e, 1).idx()) + ")";
+    if (kind == Relocate)
+      what += "vertex " + std::to_string(moved.idx()) + " to u (" + num(to.x()) + ", " + num(to.y()) + ")";
+    else if (kind == Collapse)
+      what += "halfedge " + std::to_string(h.idx()) + " (vertex " + std::to_string(m.source(h).idx()) + " into " +
+              std::to_string(m.target(h).idx()) + ")";
+    else
+      what += "edge " + std::to_string(e.idx()) + " (vertices " + std::to_string(m.vertex(e, 0).idx()) + "-" +
+              std::to_string(m.vertex(e, 1).idx()) + ")";
     OpStatus status;
     centres.clear();
     found_by_op.clear();
@@ -600,6 +630,9 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
       SplitResult s = ops.split(e);
       status = s.status;
       centres.push_back(s.vertex);
+    } else if (kind == Relocate) {
+      status = ops.relocate(moved, to);
+      centres.push_back(moved);
     } else if (kind == Flip) {
       status = ops.flip(e);
       if (!m.is_removed(e)) centres = {m.vertex(e, 0), m.vertex(e, 1)};  // the new diagonal
@@ -619,7 +652,7 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
         for (VertexId c : centres) ev.touched.push_back(c.idx());
       opt.after_operation(cm, ev);
     }
-    FuzzOpCounts& tally = kind == Split ? r.split : kind == Flip ? r.flip : r.collapse;
+    FuzzOpCounts& tally = kind == Split ? r.split : kind == Flip ? r.flip : kind == Collapse ? r.collapse : r.relocate;
     ++r.attempted;
     found.clear();
     if (done) {
@@ -664,6 +697,7 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
   r.splits = r.split.performed;
   r.flips = r.flip.performed;
   r.collapses = r.collapse.performed;
+  r.relocations = r.relocate.performed;
   r.faces_final = static_cast<long>(cm.num_faces());
   return r;
 }

@@ -311,38 +311,67 @@ double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, cons
 
 }  // namespace
 
-OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& target) {
+OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) {
   Mesh& m = mesh_.mesh();
   if (m.is_removed(v)) return OpStatus::Removed;
   if (mesh_.kept(v)) return OpStatus::Pinned;
-  if (on_boundary(m, v)) return OpStatus::BoundaryVertex;
+  Eigen::Vector2d target = requested;
+  if (!target.allFinite()) return OpStatus::OutsideStar;
+  if (on_boundary(m, v)) {
+    // Along the boundary only: v's two boundary neighbours a, b and v exactly collinear (else v
+    // is a corner), and the target projected onto the segment a-b, strictly inside it, so the
+    // boundary polyline keeps its shape (up to the rounding of the projection).
+    HalfedgeId in = Mesh::null_halfedge();
+    for (HalfedgeId g : CGAL::halfedges_around_target(v, m))
+      if (m.is_border(g)) in = g;
+    const VertexId a = m.source(in), b = m.target(m.next(in));
+    if (CGAL::orientation(mesh_.u(a), mesh_.u(v), mesh_.u(b)) != CGAL::COLLINEAR) return OpStatus::BoundaryCorner;
+    const Eigen::Vector2d ua = ev(mesh_.u(a)), d = ev(mesh_.u(b)) - ua;
+    const double t = (target - ua).dot(d) / d.squaredNorm();
+    if (!(t > 0 && t < 1)) return OpStatus::OutsideStar;
+    target = ua + t * d;
+  }
   const Point2 unew(target.x(), target.y());
-  const core::SizingTensor Mv = transfer_.metric ? transfer_.metric(target) : mesh_.sizing(v);
-  double before = M_PI, after = M_PI;
+  if (unew == mesh_.u(v)) return OpStatus::NoImprovement;
+  // Every face (v, p, q) around v stays positive (exact); `home` is the old face whose corner at
+  // v contains the target, where the attributes are interpolated.
   FaceId home = Mesh::null_face();
   for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
-    // Face (v, p, q) counter-clockwise: g ends at v, next(g) leaves v.
-    VertexId p = m.target(m.next(g)), q = m.source(g);
+    if (m.is_border(g)) continue;
+    const VertexId p = m.target(m.next(g)), q = m.source(g);  // g ends at v, next(g) leaves it
     const Point2 &up = mesh_.u(p), &uq = mesh_.u(q);
     if (CGAL::orientation(unew, up, uq) != CGAL::POSITIVE) return OpStatus::Inverted;
     if (home == Mesh::null_face() && CGAL::orientation(mesh_.u(v), up, unew) != CGAL::NEGATIVE &&
         CGAL::orientation(mesh_.u(v), unew, uq) != CGAL::NEGATIVE)
       home = m.face(g);
-    core::SizingTensor M = (mesh_.sizing(v) + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
-    core::SizingTensor Mn = (Mv + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
-    before = std::min(before, metric_min_angle(ev(mesh_.u(v)), ev(up), ev(uq), M));
-    after = std::min(after, metric_min_angle(target, ev(up), ev(uq), Mn));
-    Eigen::Vector2d d = target - ev(up);
-    if (std::sqrt(std::max(0.0, d.dot(0.5 * (Mv + mesh_.sizing(p)) * d))) > 1) return OpStatus::EdgeTooLong;
   }
   if (home == Mesh::null_face()) return OpStatus::OutsideStar;
-  if (!(after > before)) return OpStatus::NoImprovement;
-  // Linear interpolation of x, x0, v in the old star triangle containing the new u.
-  auto vs = mesh_.face_vertices(home);
-  Eigen::Vector2d a = ev(mesh_.u(vs[0])), b = ev(mesh_.u(vs[1])), c = ev(mesh_.u(vs[2]));
-  double area = cross(b - a, c - a);
+  // Barycentric weights of the target in the home face (all >= 0: it lies in the face).
+  const auto vs = mesh_.face_vertices(home);
+  const Eigen::Vector2d a = ev(mesh_.u(vs[0])), b = ev(mesh_.u(vs[1])), c = ev(mesh_.u(vs[2]));
+  const double area = cross(b - a, c - a);
   double w[3] = {cross(b - target, c - target) / area, cross(c - target, a - target) / area, 0};
   w[2] = 1 - w[0] - w[1];
+  // The vertex sizing at the new point: the analytic field (static remeshing) or interpolated.
+  core::SizingTensor Mv = core::SizingTensor::Zero();
+  if (transfer_.metric) Mv = transfer_.metric(target);
+  else
+    for (int k = 0; k < 3; ++k) Mv += w[k] * mesh_.sizing(vs[k]);
+  double before = M_PI, after = M_PI;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+    const VertexId s = m.source(g);  // every neighbour, across the border too
+    const Eigen::Vector2d d = target - ev(mesh_.u(s));
+    if (std::sqrt(std::max(0.0, d.dot(0.5 * (Mv + mesh_.sizing(s)) * d))) > 1) return OpStatus::EdgeTooLong;
+    if (m.is_border(g)) continue;
+    const VertexId p = m.target(m.next(g)), q = s;
+    const Eigen::Vector2d up = ev(mesh_.u(p)), uq = ev(mesh_.u(q));
+    const core::SizingTensor M = (mesh_.sizing(v) + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
+    const core::SizingTensor Mn = (Mv + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
+    before = std::min(before, metric_min_angle(ev(mesh_.u(v)), up, uq, M));
+    after = std::min(after, metric_min_angle(target, up, uq, Mn));
+  }
+  if (!(after > before)) return OpStatus::NoImprovement;
+  // x, x0 and v interpolated linearly in the home face (the attribute transfer of a relocation).
   Eigen::Vector3d x = Eigen::Vector3d::Zero(), x0 = x, vel = x;
   for (int k = 0; k < 3; ++k) {
     x += w[k] * ev(mesh_.x(vs[k]));

@@ -27,7 +27,8 @@ TEST(FuzzSlow, FiveSeedsEveryShippedMesh) {
       EXPECT_EQ(r.after.boundary_loops, r.before.boundary_loops);
       EXPECT_EQ(r.after.components, r.before.components);
       EXPECT_NEAR(r.after.material_area, r.before.material_area, 1e-12 * r.before.material_area);
-      performed += r.split.performed + r.flip.performed + r.collapse.performed;
+      EXPECT_GT(r.relocations, 0);
+      performed += r.split.performed + r.flip.performed + r.collapse.performed + r.relocate.performed;
       attempted += r.attempted;
     }
   std::cout << performed << " of " << attempted << " operations performed\n";

@@ -16,7 +16,9 @@ using namespace loom;
 
 namespace {
 
-long performed(const remesh::FuzzResult& r) { return r.split.performed + r.flip.performed + r.collapse.performed; }
+long performed(const remesh::FuzzResult& r) {
+  return r.split.performed + r.flip.performed + r.collapse.performed + r.relocate.performed;
+}
 
 bool has_kind(const remesh::FuzzResult& r, const std::string& kind) {
   for (const auto& v : r.violations)
@@ -54,10 +56,11 @@ TEST(Fuzz, EveryMeshStaysValid) {
     EXPECT_GT(r.splits, 100) << name;
     EXPECT_GT(r.flips, 100) << name;
     EXPECT_GT(r.collapses, 100) << name;
+    EXPECT_GT(r.relocations, 50) << name;
     long tallied = 0;
     for (const auto& [why, n] : r.refused_by) tallied += n;
     EXPECT_EQ(tallied, r.refused);
-    EXPECT_EQ(r.split.refused + r.flip.refused + r.collapse.refused, r.refused);
+    EXPECT_EQ(r.split.refused + r.flip.refused + r.collapse.refused + r.relocate.refused, r.refused);
     EXPECT_EQ(performed(r) + r.refused, opt.ops);
     EXPECT_EQ(r.attempted, opt.ops);
     EXPECT_EQ(r.local_checks, performed(r));

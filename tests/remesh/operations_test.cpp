@@ -438,7 +438,8 @@ TEST(Relocate, MovesAnInteriorVertexAndInterpolates) {
   EXPECT_NEAR(m.x(c).z(), 0.375, 1e-12);
   EXPECT_EQ(ops.relocate(c, {0.6, 0.55}), OpStatus::NoImprovement);  // worse again: refused
   EXPECT_EQ(ops.relocate(c, {1.2, 0.5}), OpStatus::Inverted);
-  EXPECT_EQ(ops.relocate(vertex_at(m, 0.5, 0), {0.5, 0.1}), OpStatus::BoundaryVertex);
+  EXPECT_EQ(ops.relocate(vertex_at(m, 0.5, 0), {0.5, 0.1}), OpStatus::NoImprovement)
+      << "a boundary vertex's target is projected onto its boundary segment: here its own place";
   m.set_pinned(c, true);
   EXPECT_EQ(ops.relocate(c, {0.51, 0.5}), OpStatus::Pinned);
   m.set_pinned(c, false);
@@ -448,4 +449,29 @@ TEST(Relocate, MovesAnInteriorVertexAndInterpolates) {
   for (auto v : m.mesh().vertices()) m.sizing(v) = core::SizingTensor::Identity() * 4.5;  // h ≈ 0.47
   EXPECT_EQ(ops.relocate(c, {0.45, 0.5}), OpStatus::EdgeTooLong);
   EXPECT_TRUE(core::check_invariants(m).ok());
+}
+
+TEST(Relocate, MovesABoundaryVertexAlongItsSegmentOnly) {
+  ClothMesh m = sheet(2);
+  for (auto v : m.mesh().vertices()) {
+    m.x(v) = core::Point3(2 * m.u(v).x(), m.u(v).y(), 0.5 * m.u(v).x() + 0.25 * m.u(v).y());
+    m.sizing(v) = core::SizingTensor::Identity();
+  }
+  const core::InvariantReference ref = core::make_reference(m);
+  VertexId b = vertex_at(m, 0.5, 0);
+  m.u(b) = core::Point2(0.7, 0);  // off-centre along the bottom edge
+  m.x(b) = core::Point3(1.4, 0, 0.35);
+  MeshOperations ops(m, RemeshParams{});
+  EXPECT_EQ(ops.relocate(b, {1.2, 0.3}), OpStatus::OutsideStar) << "projects beyond the segment's end";
+  EXPECT_EQ(ops.relocate(b, {0.5, 0.05}), OpStatus::Done);
+  EXPECT_EQ(m.u(b), core::Point2(0.5, 0)) << "projected onto the boundary, exactly on this axis-aligned one";
+  EXPECT_NEAR(m.x(b).x(), 1.0, 1e-12);
+  EXPECT_NEAR(m.x(b).z(), 0.25, 1e-12);
+  EXPECT_TRUE(core::check_invariants(m, &ref).ok());
+  VertexId corner = vertex_at(m, 0, 0);
+  m.set_preserved(corner, false);
+  EXPECT_EQ(ops.relocate(corner, {0.1, 0.0}), OpStatus::BoundaryCorner);
+  m.set_pinned(b, true);
+  EXPECT_EQ(ops.relocate(b, {0.6, 0}), OpStatus::Pinned);
+  EXPECT_TRUE(core::check_invariants(m, &ref).ok());
 }

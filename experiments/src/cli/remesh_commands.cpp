@@ -120,14 +120,14 @@ int cmd_fuzz(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   core::ClothMesh mesh = is_file ? core::read_obj(name) : core::build_cloth_mesh(remesh::fuzz_mesh(name, faces));
   remesh::FuzzResult r = remesh::run_fuzz(mesh, opt);
 
-  const long performed = r.split.performed + r.flip.performed + r.collapse.performed;
+  const long performed = r.split.performed + r.flip.performed + r.collapse.performed + r.relocate.performed;
   core::json j = {{"mesh", name}, {"seed", opt.seed}, {"ops", opt.ops}, {"ok", r.ok},
                   {"attempted", r.attempted}, {"performed", performed},
-                  {"splits", r.splits}, {"flips", r.flips}, {"collapses", r.collapses}, {"refused", r.refused},
+                  {"splits", r.splits}, {"flips", r.flips}, {"collapses", r.collapses}, {"relocations", r.relocations}, {"refused", r.refused},
                   {"wild", r.wild}};
   j["by_kind"] = core::json::object();
   const std::pair<const char*, const remesh::FuzzOpCounts*> kinds[] = {
-      {"split", &r.split}, {"flip", &r.flip}, {"collapse", &r.collapse}};
+      {"split", &r.split}, {"flip", &r.flip}, {"collapse", &r.collapse}, {"relocate", &r.relocate}};
   for (const auto& [kind, c] : kinds) {
     core::json by = core::json::object();
     const std::string prefix = std::string(kind) + ":";

@@ -56,6 +56,10 @@ struct FuzzOptions {
   double metric_angle_deg = 30.0;
   int candidates = 6;            // edges sampled for each guided operation (>= 1)
   double flip_share = 0.3;       // share of guided attempts that are flips
+  // Share of the other guided attempts that are vertex relocations (MeshOperations::relocate):
+  // a random vertex moved part of the way to the centroid of its neighbours (boundary vertices
+  // along their boundary segment); unguided ones aim at a random point around its one-ring.
+  double relocate_share = 0.15;
   double counter_share = 0.1;    // share of guided non-flip attempts against the phase
   double wild_share = 0.1;       // share of attempts that are unguided (uniform kind and edge)
   long full_check_every = 1000;  // K: whole-mesh check every K operations (0: only at the end)
@@ -67,7 +71,7 @@ struct FuzzOptions {
 // What the test hook is told about one operation (element indices as in core::Mesh).
 struct FuzzEvent {
   long op_index = 0;
-  const char* kind = "";                // "split", "flip" or "collapse"
+  const char* kind = "";                // "split", "flip", "collapse" or "relocate"
   bool performed = false;
   std::size_t edge = 0;                 // the edge the operation was given
   std::vector<std::size_t> touched;     // performed: the vertices the local check starts from
@@ -82,10 +86,10 @@ struct FuzzOpCounts {
 struct FuzzResult {
   bool ok = true;
   long op_index = -1;          // the operation after which an invariant broke
-  std::string op;              // "split", "flip" or "collapse" (with the edge)
+  std::string op;              // "split", "flip", "collapse" or "relocate" (with the element)
   std::vector<core::Violation> violations;
-  long splits = 0, flips = 0, collapses = 0, refused = 0;  // performed per kind; refused in all
-  FuzzOpCounts split, flip, collapse;                     // per kind: performed and refused
+  long splits = 0, flips = 0, collapses = 0, relocations = 0, refused = 0;  // performed per kind; refused in all
+  FuzzOpCounts split, flip, collapse, relocate;           // per kind: performed and refused
   std::map<std::string, long> refused_by;  // "collapse:low_aspect" -> count (ordered map)
   long attempted = 0;          // operations attempted (== options.ops on a clean run)
   long wild = 0;               // of which unguided

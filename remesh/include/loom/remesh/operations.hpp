@@ -88,10 +88,14 @@ class MeshOperations {
   // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
-  // Moves an interior, unpinned vertex to material point `u` inside its star (research option
-  // relax_vertices): refused when a triangle around it would not be positive (exact), an edge
-  // around it would get size > 1, or the smallest metric angle around it would decrease.
-  // x, x0 and v are interpolated linearly in the star triangle that contains u.
+  // Vertex relocation (issue 16): moves an unpinned vertex to material point `u`. An interior
+  // vertex moves anywhere in its star; a boundary vertex only along its boundary segment (its two
+  // boundary neighbours and it exactly collinear, else BoundaryCorner; `u` is projected onto the
+  // segment and must fall strictly inside it, else OutsideStar). Refused when a triangle around
+  // it would not be positive (exact predicate), an edge around it would get size > 1, or the
+  // smallest metric angle of its star would not increase. x, x0, v and the vertex sizing (or the
+  // analytic metric, when the transfer has one) are interpolated linearly in the old star
+  // triangle containing u.
   OpStatus relocate(core::VertexId v, const Eigen::Vector2d& u);
 
  private:

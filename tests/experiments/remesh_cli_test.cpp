@@ -126,7 +126,7 @@ TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
     EXPECT_GE(j["face_counts"]["initial"].get<long>(), 10000) << mesh;
     // Per kind: performed and refused, adding up to the attempts.
     long performed = 0, refused = 0;
-    for (const char* kind : {"split", "flip", "collapse"}) {
+    for (const char* kind : {"split", "flip", "collapse", "relocate"}) {
       performed += j["by_kind"][kind]["performed"].get<long>();
       refused += j["by_kind"][kind]["refused"].get<long>();
       long why = 0;
@@ -143,7 +143,7 @@ TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
   // The text summary names the counts per kind and what was checked.
   auto text = run_loom("fuzz --faces 500 --ops 300 --check-every 100");
   ASSERT_EQ(text.exit_code, 0) << text.out;
-  for (const char* part : {"ok: mesh hole, seed 1, 300 operations attempted", "  split: ", "  flip: ", "  collapse: ",
+  for (const char* part : {"ok: mesh hole, seed 1, 300 operations attempted", "  split: ", "  flip: ", "  collapse: ", "  relocate: ",
                            "touched-star checks", "refused operations compared unchanged",
                            "whole-mesh invariant checks (every 100 operations and at the end)"})
     EXPECT_NE(text.out.find(part), std::string::npos) << part << "\n" << text.out;

@@ -23,19 +23,6 @@ std::string frame(const std::string& dir, int f) {
   return dir + buf;
 }
 int telemetry_lines(const std::string& dir) { return loom::test::count_lines(dir + "/telemetry.jsonl"); }
-// The telemetry without its timings (which differ between any two runs).
-std::vector<json> telemetry_untimed(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) {
-    json j = json::parse(line);
-    j.erase("wall_s");
-    j.erase("phases");
-    j.erase("collision_seconds");
-    out.push_back(j);
-  }
-  return out;
-}
 }  // namespace
 
 TEST(RunDir, RefusesAFolderHoldingARun) {
@@ -92,7 +79,7 @@ TEST(RunResume, ContinuesBitForBit) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("resuming " + parts + " from frame 2"), std::string::npos) << r.out;
   for (int f = 0; f <= 5; ++f) EXPECT_EQ(loom::test::read_file(frame(whole, f)), loom::test::read_file(frame(parts, f))) << "frame " << f;
-  EXPECT_EQ(telemetry_untimed(whole), telemetry_untimed(parts));
+  EXPECT_EQ(loom::test::telemetry_untimed(whole), loom::test::telemetry_untimed(parts));
   const json summary = json::parse(loom::test::read_file(parts + "/summary.json"));
   EXPECT_EQ(summary["status"], "completed");
   EXPECT_EQ(summary["completed"], true);
@@ -156,7 +143,7 @@ TEST(RunResume, SignalStopsCleanlyAndResumes) {
     const auto resumed = loom::test::run_loom("run " + s + " --out " + parts + " --frames 40 --quiet --resume");
     ASSERT_EQ(resumed.exit_code, 0) << resumed.out;
     EXPECT_EQ(loom::test::read_file(frame(whole, 40)), loom::test::read_file(frame(parts, 40)));
-    EXPECT_EQ(telemetry_untimed(whole), telemetry_untimed(parts));
+    EXPECT_EQ(loom::test::telemetry_untimed(whole), loom::test::telemetry_untimed(parts));
   }
 }
 

@@ -16,19 +16,6 @@ using loom::core::json;
 
 namespace {
 std::string scene(const std::string& name) { return loom::test::source_dir() + "/experiments/scenes/" + name; }
-// The telemetry without its timings (which differ between any two runs).
-std::vector<json> telemetry_untimed(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) {
-    json j = json::parse(line);
-    j.erase("wall_s");
-    j.erase("phases");
-    j.erase("collision_seconds");
-    out.push_back(j);
-  }
-  return out;
-}
 std::vector<std::string> frame_files(const std::string& dir) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir + "/frames")) names.push_back(e.path().filename().string());
@@ -52,11 +39,14 @@ TEST(RunThreads, OneAndTwoThreadsWriteIdenticalRuns) {
   ASSERT_EQ(names.size(), static_cast<std::size_t>(2 * (kFrames + 1)));  // cloth and obstacle per frame
   for (const auto& n : names)
     EXPECT_EQ(loom::test::read_file(dir + "/one/frames/" + n), loom::test::read_file(dir + "/two/frames/" + n)) << n;
-  const auto t1 = telemetry_untimed(dir + "/one"), t2 = telemetry_untimed(dir + "/two");
+  const auto t1 = loom::test::telemetry_untimed(dir + "/one"), t2 = loom::test::telemetry_untimed(dir + "/two");
   EXPECT_EQ(t1, t2);
   // The runs had contacts to decide: self and obstacle proximity pairs.
   int self_pairs = 0, obstacle_pairs = 0;
-  for (const json& t : t1) self_pairs += t.value("proximity_pairs_self", 0), obstacle_pairs += t.value("proximity_pairs_obstacle", 0);
+  for (const std::string& line : t1) {
+    const json t = json::parse(line);
+    self_pairs += t.value("proximity_pairs_self", 0), obstacle_pairs += t.value("proximity_pairs_obstacle", 0);
+  }
   EXPECT_GT(self_pairs, 100);
   EXPECT_GT(obstacle_pairs, 100);
   // The thread limit in force: 1, and 2 unless the machine has a single core.

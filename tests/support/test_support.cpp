@@ -10,6 +10,8 @@
 #include <sstream>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 namespace fs = std::filesystem;
 
 namespace loom::test {
@@ -26,6 +28,17 @@ int count_lines(const std::string& path) {
   int n = 0;
   for (std::string line; std::getline(in, line);) ++n;
   return n;
+}
+
+std::vector<std::string> telemetry_untimed(const std::string& run_dir) {
+  std::vector<std::string> out;
+  std::ifstream in(run_dir + "/telemetry.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    for (const char* timing : {"wall_s", "phases", "collision_seconds"}) j.erase(timing);
+    out.push_back(j.dump());
+  }
+  return out;
 }
 
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {

@@ -27,6 +27,9 @@ std::string source_dir();
 std::string read_file(const std::string& path);
 // The number of lines of a file (0 when it cannot be read), e.g. a run's telemetry.jsonl.
 int count_lines(const std::string& path);
+// A run's telemetry.jsonl, one JSON text per frame without the timings that differ between any
+// two runs (wall_s, phases, collision_seconds): runs that must agree bit for bit compare equal.
+std::vector<std::string> telemetry_untimed(const std::string& run_dir);
 // The world positions of an OBJ file's `v` lines, in order.
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path);
 // Seed for randomized tests: LOOM_SEED from the environment, else `fallback`. Tests print it.

@@ -263,7 +263,7 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
 
   const bool pairs_on = !ext.repulsion_pairs.empty() && ext.repulsion_stiffness > 0 && ext.repulsion_thickness > 0;
   if (pairs_on && (opt.terms.repulsion || opt.terms.friction)) {
-    const double k = ext.repulsion_stiffness, d = 2.0 * ext.repulsion_thickness;
+    const double k = ext.repulsion_stiffness, d = ext.penalty_range();
     // The contact terms' linearisation point: the inertial predictor x + dt v, or x.
     const bool predictor = opt.contact_predictor_dt != 0.0;
     MatX3 predicted;

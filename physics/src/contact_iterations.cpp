@@ -69,7 +69,7 @@ void Integrator::iterate_contact(const State& state, const StepInputs& in, const
   // and a pair that is inactive at the predictor but active at an iterate has no stiffness in
   // it, so a step can overshoot; a rejected step ends the iterations with the best iterate, so
   // they never do worse than the linearised step.
-  const double range = 2 * in.forces.repulsion_thickness;  // d of the penalties (assembly.hpp)
+  const double range = in.forces.penalty_range();
   auto max_vertex_norm = [&](const Eigen::VectorXd& u) {
     double m = 0;
     for (int i = 0; i < n; ++i) m = std::max(m, u.segment<3>(3 * i).norm());

@@ -31,6 +31,8 @@ struct ExternalForces {
   double repulsion_stiffness = 0.0;      // N/m
   double repulsion_thickness = 0.0;      // m
   double friction_min_slip_speed = 0.0;  // m/s, floor of |v_t| in the friction coefficient
+  // The distance d within which the penalties act (m).
+  double penalty_range() const { return 2.0 * repulsion_thickness; }
 };
 
 // Which terms are summed (tests switch them one by one).

@@ -68,6 +68,10 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 target_include_directories(loom_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(loom_physics PUBLIC ${CHOLMOD_LIBRARY})
+# The OpenMP runtime CHOLMOD runs on (libgomp with GCC): cholmod_solver.cpp sets its
+# max-active-levels (IntegratorParams::cholmod_openmp); no Loom source uses OpenMP pragmas.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(loom_physics PRIVATE ${OpenMP_CXX_LIBRARIES})
 
 loom_module(experiments)
 target_link_libraries(loom_experiments PUBLIC loom::core loom::remesh loom::physics PNG::PNG
@@ -126,5 +130,6 @@ if(LOOM_BUILD_BENCHMARKS)
     string(REGEX MATCH "^[a-z]+" module ${name})
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE loom::${module} benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE LOOM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
 endif()

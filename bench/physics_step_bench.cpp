@@ -6,6 +6,8 @@
 // preconditioner (physics/multigrid.hpp); it has a mid size too, 181² = 32761 vertices.
 #include <benchmark/benchmark.h>
 
+#include "bench_main.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -155,10 +157,4 @@ class GrowthReporter : public benchmark::ConsoleReporter {
 };
 }  // namespace
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  GrowthReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return run_benchmarks<GrowthReporter>(argc, argv); }

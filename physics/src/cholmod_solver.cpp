@@ -2,6 +2,7 @@
 #include "loom/physics/cholmod_solver.hpp"
 
 #include <cholmod.h>
+#include <omp.h>
 
 #include <string>
 
@@ -9,9 +10,32 @@
 
 namespace loom::physics {
 
+namespace {
+// Serialises the OpenMP parallel regions opened inside CHOLMOD for the guard's lifetime: with
+// max-active-levels 0 every region is inactive and runs on the encountering thread.
+class OpenMpSerial {
+ public:
+  explicit OpenMpSerial(bool active) : active_(active) {
+    if (!active_) return;
+    saved_ = omp_get_max_active_levels();
+    omp_set_max_active_levels(0);
+  }
+  ~OpenMpSerial() {
+    if (active_) omp_set_max_active_levels(saved_);
+  }
+  OpenMpSerial(const OpenMpSerial&) = delete;
+  OpenMpSerial& operator=(const OpenMpSerial&) = delete;
+
+ private:
+  bool active_;
+  int saved_ = 0;
+};
+}  // namespace
+
 struct CholmodSolver::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;
+  bool openmp = false;
   Impl() {
     cholmod_start(&common);
     common.supernodal = CHOLMOD_SUPERNODAL;
@@ -49,24 +73,29 @@ struct CholmodSolver::Impl {
   }
 };
 
-CholmodSolver::CholmodSolver() : impl_(std::make_unique<Impl>()) {}
+CholmodSolver::CholmodSolver(bool openmp) : impl_(std::make_unique<Impl>()) { impl_->openmp = openmp; }
 CholmodSolver::~CholmodSolver() = default;
 
 void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A) {
   if (!A.isCompressed() || A.rows() != A.cols()) throw SolverError("CHOLMOD: the matrix must be square and compressed");
   if (impl_->factor) cholmod_free_factor(&impl_->factor, &impl_->common);
   cholmod_sparse s = impl_->view(A);
+  const OpenMpSerial serial(!impl_->openmp);
   impl_->factor = cholmod_analyze(&s, &impl_->common);
   impl_->check("analysis");
   if (!impl_->factor) throw SolverError("CHOLMOD analysis failed");
 }
 
 bool CholmodSolver::analyzed() const { return impl_->factor != nullptr; }
+bool CholmodSolver::openmp() const { return impl_->openmp; }
 
 long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   if (!impl_->factor) throw SolverError("CHOLMOD: factorize before analyze");
   cholmod_sparse s = impl_->view(A);
-  cholmod_factorize(&s, impl_->factor, &impl_->common);
+  {
+    const OpenMpSerial serial(!impl_->openmp);
+    cholmod_factorize(&s, impl_->factor, &impl_->common);
+  }
   if (impl_->common.status == CHOLMOD_NOT_POSDEF) {
     const std::size_t k = impl_->factor->minor;  // column of the permuted matrix
     const int* perm = static_cast<const int*>(impl_->factor->Perm);
@@ -86,7 +115,11 @@ Eigen::VectorXd CholmodSolver::solve(const Eigen::VectorXd& b) const {
   d.x = const_cast<double*>(b.data());
   d.xtype = CHOLMOD_REAL;
   d.dtype = CHOLMOD_DOUBLE;
-  cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &d, &impl_->common);
+  cholmod_dense* x = nullptr;
+  {
+    const OpenMpSerial serial(!impl_->openmp);
+    x = cholmod_solve(CHOLMOD_A, impl_->factor, &d, &impl_->common);
+  }
   impl_->check("solve");
   if (!x) throw SolverError("CHOLMOD solve failed");
   Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x->x), b.size());

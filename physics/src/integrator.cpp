@@ -209,7 +209,8 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
 void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep) {
   Eigen::SparseMatrix<double>& A = matrix_.matrix();
   if (!A.isCompressed()) A.makeCompressed();
-  if (!cholmod_) cholmod_ = std::make_unique<CholmodSolver>();
+  if (!cholmod_ || cholmod_->openmp() != params_.cholmod_openmp)
+    cholmod_ = std::make_unique<CholmodSolver>(params_.cholmod_openmp);
   try {
     if (analysed_builds_ != matrix_.pattern_builds() || !cholmod_->analyzed()) {  // once per pattern
       cholmod_->analyze(A);

@@ -243,6 +243,20 @@ OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
   return worst;
 }
 
+bool MeshOperations::collapse_sizes_ok(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(h)) return false;
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  const VertexId k = m.is_border(h) ? Mesh::null_vertex() : m.target(m.next(h));
+  const VertexId l = m.is_border(m.opposite(h)) ? Mesh::null_vertex() : m.target(m.next(m.opposite(h)));
+  const double limit = 1 - params_.collapse_hysteresis;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+    const VertexId w = m.source(g);
+    if (w != v1 && w != k && w != l && edge_size(v1, w) > limit) return false;
+  }
+  return true;
+}
+
 CollapseResult MeshOperations::collapse(HalfedgeId h) {
   OpStatus s = can_collapse(h);
   if (s != OpStatus::Done) return {s, {}};

@@ -201,6 +201,7 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       bool done = false;
       for (int k = 0; k < 3 && !done; ++k, h = m.next(h)) {
         for (HalfedgeId g : {h, m.opposite(h)}) {
+          if (!ops.collapse_sizes_ok(g)) continue;  // refused anyway; skips the link condition
           CollapseResult r = ops.collapse(g);
           if (r.status != OpStatus::Done) continue;
           ++st.collapses;

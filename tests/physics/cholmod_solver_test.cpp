@@ -3,6 +3,8 @@
 // definite, and agrees with the simplicial LDLT inside the integrator.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cstdio>
 #include <random>
 
@@ -54,6 +56,32 @@ TEST(CholmodSolver, SolvesSpdSystemsAndRefactorsWithTheSameAnalysis) {
     const Eigen::VectorXd x = solver.solve(b);
     EXPECT_LT((A * x - b).norm(), 1e-12 * b.norm()) << "round " << round;
   }
+}
+
+// IntegratorParams::cholmod_openmp: CHOLMOD with and without its OpenMP regions computes the
+// same factors bit for bit (the regions only split copies and scatters), and the serial mode
+// restores the caller's OpenMP max-active-levels after each call. The random couplings leave
+// large supernodes, which is where CHOLMOD opens its parallel regions.
+TEST(CholmodSolver, SerialAndOpenMpModesGiveTheSameSolutionBitForBit) {
+  const auto seed = loom::test::test_seed(99);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  const int n = 1500;
+  const Eigen::SparseMatrix<double> A = random_spd(n, rng, 0.5);
+  const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, n);
+  const int levels = omp_get_max_active_levels();
+  CholmodSolver serial(false), parallel(true);
+  EXPECT_FALSE(serial.openmp());
+  EXPECT_TRUE(parallel.openmp());
+  serial.analyze(A);
+  parallel.analyze(A);
+  EXPECT_GT(serial.factor_nonzeros(), 50.0 * n);  // fill large enough for big supernodes
+  ASSERT_EQ(serial.factorize(A), -1);
+  ASSERT_EQ(parallel.factorize(A), -1);
+  const Eigen::VectorXd xs = serial.solve(b), xp = parallel.solve(b);
+  EXPECT_EQ(omp_get_max_active_levels(), levels);
+  EXPECT_LT((A * xs - b).norm(), 1e-10 * b.norm());
+  for (int i = 0; i < n; ++i) ASSERT_EQ(xs[i], xp[i]) << "row " << i;
 }
 
 TEST(CholmodSolver, NamesTheRowWhereTheMatrixIsNotPositiveDefinite) {

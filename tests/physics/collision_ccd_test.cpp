@@ -177,7 +177,9 @@ TEST(CollisionCcd, PlantedRootsAreAlwaysFound) {
 }
 
 // Every sign the filter decides is the exact sign, so the filtered and the exact-only runs take
-// the same decisions everywhere; includes exactly coplanar integer configurations.
+// the same decisions everywhere; includes exactly coplanar integer configurations and pieces of
+// a flat grid-aligned sheet falling rigidly (every z equal: F_z and the normal direction vanish
+// identically, and many corner values are exact zeros, which the doubles' exact path decides).
 TEST(CollisionCcd, FilterAgreesWithExactArithmetic) {
   const auto seed = loom::test::test_seed(7);
   std::cout << "seed " << seed << "\n";
@@ -189,15 +191,24 @@ TEST(CollisionCcd, FilterAgreesWithExactArithmetic) {
   exact.max_boxes = 20000;
   col::CcdParams filtered = exact;
   filtered.exact_only = false;
-  long filtered_exact_signs = 0, hits = 0;
-  for (int trial = 0; trial < 150; ++trial) {
-    const bool integer = trial % 2 == 0;  // small integers: many exact zeros and coplanarities
+  long filtered_exact_signs = 0, exact_only_signs = 0, hits = 0;
+  std::uniform_int_distribution<int> cell(0, 6);
+  for (int trial = 0; trial < 240; ++trial) {
+    const int kind_of_trial = trial % 3;  // 0: small integers (many exact zeros, coplanarities)
+    const bool integer = kind_of_trial == 0, grid = kind_of_trial == 1;
     auto rv = [&] {
       if (integer) return Vector3d(small(rng), small(rng), 0.5 * small(rng) * (trial % 4 == 0 ? 0 : 1));
       return Vector3d(coord(rng), coord(rng), coord(rng));
     };
     Vector3d x[8];
     for (auto& p : x) p = rv();
+    if (grid) {  // start points on a 1/64 grid at z = 0.6, all moving by the same small drop
+      const Vector3d drop(cell(rng) == 0 ? 1.0 / 512 : 0.0, 0, -1.0 / 256);
+      for (int k = 0; k < 4; ++k) {  // x[0..3] at the start, x[4..7] at the end
+        x[k] = Vector3d(cell(rng) / 64.0, cell(rng) / 64.0, 0.6);
+        x[k + 4] = x[k] + drop;
+      }
+    }
     for (int kind = 0; kind < 2; ++kind) {
       const auto run = [&](const col::CcdParams& p) {
         return kind ? col::edge_edge_ccd(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], p)
@@ -208,10 +219,12 @@ TEST(CollisionCcd, FilterAgreesWithExactArithmetic) {
       EXPECT_EQ(a.toi, b.toi) << "trial " << trial << " kind " << kind << " seed " << seed;
       EXPECT_EQ(a.boxes, b.boxes) << "trial " << trial << " kind " << kind << " seed " << seed;
       filtered_exact_signs += a.exact_signs;
+      exact_only_signs += b.exact_signs;
       hits += a.hit;
     }
   }
   EXPECT_GT(hits, 10);  // the comparison covered contacts, not only misses
+  EXPECT_LT(filtered_exact_signs, exact_only_signs);
   std::cout << "hits " << hits << ", signs left to GMP by the filter " << filtered_exact_signs << "\n";
 }
 

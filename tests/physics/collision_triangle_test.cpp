@@ -51,6 +51,63 @@ TEST(CollisionPredicates, Orient3dIsExactNearDegeneracy) {
   EXPECT_EQ(col::orient2d({0.5, 0.5 + e}, {12, 12}, {24, 24}), 1);
 }
 
+namespace {
+// Rational reference determinants (GMP rationals, no filter).
+int reference_orient2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const mpq_class ax(a.x()), ay(a.y()), bx(b.x()), by(b.y()), cx(c.x()), cy(c.y());
+  return sgn((bx - ax) * (cy - ay) - (by - ay) * (cx - ax));
+}
+int reference_orient3d(const Vector3d& a, const Vector3d& b, const Vector3d& c, const Vector3d& d) {
+  const Vector3d* p[4] = {&a, &b, &c, &d};
+  mpq_class e[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) e[i][k] = mpq_class((*p[i + 1])[k]) - mpq_class((*p[0])[k]);
+  return sgn(e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+             e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]));
+}
+}  // namespace
+
+// The predicates' shortcuts (a zero permanent means an exact zero) and their integer fallback
+// agree with rational arithmetic on inputs built to reach them: points on axis-aligned lines and
+// planes (shared coordinates), one-ulp perturbations off them, magnitudes from subnormal to
+// 1e200, and exact zeros mixed in.
+TEST(CollisionPredicates, AgreeWithRationalArithmeticOnDegenerateInputs) {
+  const auto seed = loom::test::test_seed(31);
+  std::cout << "seed " << seed << std::endl;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, 7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const double scales[] = {1.0, 1e-200, 1e200, 4.9e-324 * 1024, 0x1p-340, 0.6};
+  auto coordinate = [&](double shared, double scale) {
+    switch (pick(rng)) {
+      case 0: case 1: case 2: return shared;                 // on the axis-aligned plane or line
+      case 3: return std::nextafter(shared, HUGE_VAL);      // one ulp off it
+      case 4: return 0.0;
+      default: return scale * U(rng);
+    }
+  };
+  int zeros3 = 0, zeros2 = 0;
+  for (int round = 0; round < 20000; ++round) {
+    const double scale = scales[round % 6];
+    const double shared[3] = {scale * U(rng), scale * U(rng), round % 3 == 0 ? 0.6 : scale * U(rng)};
+    Vector3d p[4];
+    for (auto& x : p)
+      for (int k = 0; k < 3; ++k) x[k] = coordinate(shared[k], scale);
+    const int o3 = col::orient3d(p[0], p[1], p[2], p[3]);
+    ASSERT_EQ(o3, reference_orient3d(p[0], p[1], p[2], p[3])) << "round " << round;
+    zeros3 += o3 == 0;
+    const Eigen::Vector2d a = p[0].head<2>(), b = p[1].head<2>(), c = p[2].head<2>();
+    const int o2 = col::orient2d(a, b, c);
+    ASSERT_EQ(o2, reference_orient2d(a, b, c)) << "round " << round;
+    zeros2 += o2 == 0;
+  }
+  // The generator reaches the degenerate cases often, and not only them.
+  EXPECT_GT(zeros3, 1000);
+  EXPECT_LT(zeros3, 18000);
+  EXPECT_GT(zeros2, 1000);
+  EXPECT_LT(zeros2, 18000);
+}
+
 TEST(CollisionPredicates, NonFiniteInputsThrow) {
   const Vector3d o(0, 0, 0), x(1, 0, 0), y(0, 1, 0), bad(0.2, std::nan(""), 1);
   try {

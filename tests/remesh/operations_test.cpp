@@ -4,6 +4,8 @@
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -359,6 +361,49 @@ TEST(Collapse, LinkConditionRefusal) {
   EXPECT_GT(found, 0);
   EXPECT_EQ(m.num_vertices(), V);
   EXPECT_TRUE(core::check_invariants(m).ok());
+}
+
+// collapse_sizes_ok is a necessary condition of a legal collapse (the remesher's collapse loop
+// skips the full check where it fails): on a sheet with random anisotropic vertex tensors, every
+// halfedge whose collapse is legal passes it, every one failing it is refused, and both cases
+// occur. Collapses then go on under the invariant checker so the check also sees changed meshes.
+TEST(Collapse, SizeConditionIsNecessaryForALegalCollapse) {
+  const auto seed = loom::test::test_seed(5);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  ClothMesh m = sheet(8);
+  for (VertexId v : m.mesh().vertices()) {
+    const double a = 2 + 60 * U(rng), b = 2 + 60 * U(rng), t = 3.14159 * U(rng);
+    Eigen::Matrix2d R;
+    R << std::cos(t), -std::sin(t), std::sin(t), std::cos(t);
+    m.sizing(v) = R * Eigen::Vector2d(a, b).asDiagonal() * R.transpose();
+  }
+  MeshOperations ops(m, RemeshParams{});
+  int legal = 0, filtered = 0;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<HalfedgeId> hs(m.mesh().halfedges().begin(), m.mesh().halfedges().end());
+    HalfedgeId next;
+    for (HalfedgeId h : hs) {
+      const bool ok = ops.collapse_sizes_ok(h);
+      const OpStatus st = ops.can_collapse(h);
+      if (st == OpStatus::Done) {
+        ++legal;
+        ASSERT_TRUE(ok) << "round " << round << ": a legal collapse fails the size condition";
+        if (next == HalfedgeId()) next = h;
+      }
+      if (!ok) {
+        ++filtered;
+        ASSERT_NE(st, OpStatus::Done) << "round " << round;
+      }
+    }
+    if (next == HalfedgeId()) break;
+    ASSERT_EQ(ops.collapse(next).status, OpStatus::Done);
+    const auto rep = core::check_invariants(m);
+    ASSERT_TRUE(rep.ok()) << "round " << round << ": " << core::format_violations(rep.violations);
+  }
+  EXPECT_GT(legal, 20);
+  EXPECT_GT(filtered, 100);
 }
 
 TEST(Collapse, MomentumCorrectionConservesMomentum) {

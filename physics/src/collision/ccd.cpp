@@ -1,7 +1,10 @@
 // Inclusion-based continuous collision detection with certified corner signs (see ccd.hpp).
 #include "loom/physics/collision/ccd.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <queue>
 #include <string>
 #include <vector>
@@ -11,6 +14,7 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/collision/proximity.hpp"
+#include "dyadic.hpp"
 
 namespace loom::physics::collision {
 namespace {
@@ -66,26 +70,34 @@ inline double two_sum(double a, double b, bool& exact) {
   return s;
 }
 
-// Doubles as integers times a common power of two: x = mantissa * 2^exponent.
-struct Dyadic {
-  std::int64_t mantissa;
-  int exponent;
-};
-inline Dyadic dyadic(double x) {
-  if (x == 0) return {0, 0};
-  int e;
-  const double f = std::frexp(x, &e);  // x = f 2^e, 0.5 <= |f| < 1
-  return {static_cast<std::int64_t>(std::ldexp(f, 53)), e - 53};
-}
-// Sets z = x * 2^-scale (exact; x must be a multiple of 2^scale).
-inline void scaled_integer(mpz_class& z, double x, int scale) {
-  const Dyadic d = dyadic(x);
-  z = static_cast<long>(d.mantissa);
-  if (d.mantissa != 0) mpz_mul_2exp(z.get_mpz_t(), z.get_mpz_t(), static_cast<mp_bitcnt_t>(d.exponent - scale));
-}
-
 // Parameters t, u, v are multiples of 2^-50 (at most 50 bisections).
 constexpr int kParameterBits = 50;
+
+// a b, with `exact` cleared unless it is error-free: checked with fma; a product of nonzero
+// factors that is zero or below 2^-960 counts as inexact (its error may not be representable).
+inline double exact_product(double a, double b, bool& exact) {
+  const double p = a * b;
+  if (p == 0 ? a != 0 && b != 0 : !(std::fabs(p) >= 0x1p-960) || std::fma(a, b, -p) != 0) exact = false;
+  return p;
+}
+
+// Inputs spanning at most this many bits (from the lowest set bit to the highest) are summed in
+// 128-bit integers: each term is below 2^120, a sum of four below 2^122.
+constexpr int kInt128Span = 120;
+
+// sum 2^scale truncated (toward zero) to 53 significant bits, as mpz_get_d_2exp truncates:
+// relative error below 2u.
+inline double truncated_double(__int128 sum, int scale, bool& exact) {
+  if (sum == 0) return 0.0;
+  const bool negative = sum < 0;
+  const unsigned __int128 a = negative ? -static_cast<unsigned __int128>(sum) : static_cast<unsigned __int128>(sum);
+  const std::uint64_t high = static_cast<std::uint64_t>(a >> 64);
+  const int bits = high != 0 ? 128 - __builtin_clzll(high) : 64 - __builtin_clzll(static_cast<std::uint64_t>(a));
+  const int shift = bits > 53 ? bits - 53 : 0;
+  if (shift > 0 && (a & ((static_cast<unsigned __int128>(1) << shift) - 1)) != 0) exact = false;
+  const double v = std::ldexp(static_cast<double>(static_cast<std::uint64_t>(a >> shift)), shift + scale);
+  return negative ? -v : v;
+}
 
 // The separation polynomial of a pair: coefficients rounded to doubles (for the filter) and
 // exact (for the fallback, computed on first use) as integers K times 2^scale; every input
@@ -93,10 +105,11 @@ constexpr int kParameterBits = 50;
 struct Polynomial {
   double rounded[3][kCoefficients];  // rounded coefficients (to nearest or toward zero)
   bool filter_ok = true;           // no coefficient near underflow or overflow
+  bool coefficients_exact[3];      // coordinate c's rounded coefficients are its exact ones
   bool have_exact = false;
   int scale = 0;
   mpz_class exact[3][kCoefficients];
-  mpz_class T, U, V, a, b, w, sum, n_int;  // scratch, reused to avoid allocations
+  mpz_class T, U, V, a, b, w, sum, n_int, total, value;  // scratch, reused to avoid allocations
   Term terms[kCoefficients];
   const Pair* pair = nullptr;
 
@@ -108,7 +121,16 @@ struct Polynomial {
   // normal separates them).
   std::vector<Eigen::Vector3d> directions;
 
-  explicit Polynomial(const Pair& q) : pair(&q) {
+  // Sets the polynomial of pair q (kept by pointer). A Polynomial is reused from pair to pair
+  // (solve's per-thread workspace) so that its GMP integers and vectors keep their storage: a
+  // fresh one per pair spent most of the uniform sheet's CCD time in malloc and free.
+  void reset(const Pair& q) {
+    pair = &q;
+    filter_ok = true;
+    for (bool& e : coefficients_exact) e = true;
+    have_exact = false;
+    scale = 0;
+    directions.clear();
     coefficient_terms(q.kind, terms);
     auto add = [&](const Eigen::Vector3d& n) {
       const double m = n.cwiseAbs().maxCoeff();
@@ -126,9 +148,39 @@ struct Polynomial {
         add((x[0] + st[0] * (x[1] - x[0])) - (x[2] + st[1] * (x[3] - x[2])));
       }
     }
+    // The inputs as integers times 2^lo: when they span at most kInt128Span bits, every
+    // coefficient (a signed sum of at most four of them) is summed exactly in 128-bit integers
+    // and truncated to a double, the value the GMP path below gives, without GMP.
+    Dyadic d[4][2][3];
+    int lo = std::numeric_limits<int>::max(), hi = std::numeric_limits<int>::min();
+    for (int k = 0; k < 4; ++k)
+      for (int s = 0; s < 2; ++s)
+        for (int c = 0; c < 3; ++c) {
+          d[k][s][c] = dyadic(q.x[k][s][c]);
+          if (d[k][s][c].mantissa == 0) continue;
+          lo = std::min(lo, d[k][s][c].exponent);
+          hi = std::max(hi, d[k][s][c].exponent + 53);
+        }
+    const bool int128 = lo > hi || hi - lo <= kInt128Span;
     for (int c = 0; c < 3; ++c)
       for (int m = 0; m < kCoefficients; ++m) {
         const Term& t = terms[m];
+        if (int128) {
+          __int128 sum = 0;
+          for (int i = 0; i < t.count; ++i) {
+            const Dyadic& x = d[t.point[i]][t.time[i]][c];
+            if (x.mantissa == 0) continue;
+            const __int128 z = static_cast<__int128>(x.mantissa) << (x.exponent - lo);
+            sum += t.sign[i] > 0 ? z : -z;
+          }
+          bool exact = true;
+          const double v = truncated_double(sum, lo, exact);
+          rounded[c][m] = v;
+          const double a = std::fabs(v);
+          if (a != 0 && (a < 0x1p-900 || a > 0x1p900)) filter_ok = false;
+          coefficients_exact[c] &= exact && (a == 0 || a >= 0x1p-900);  // ldexp did not round
+          continue;
+        }
         bool exact_sum = true;
         double v = two_sum(t.sign[0] * q.x[t.point[0]][t.time[0]][c], t.sign[1] * q.x[t.point[1]][t.time[1]][c], exact_sum);
         if (t.count == 4) {
@@ -136,6 +188,7 @@ struct Polynomial {
                                    t.sign[3] * q.x[t.point[3]][t.time[3]][c], exact_sum);
           v = two_sum(v, w, exact_sum);
         }
+        coefficients_exact[c] &= exact_sum && std::isfinite(v);
         if (!exact_sum || !std::isfinite(v)) {
           compute_exact();
           long e;
@@ -160,7 +213,7 @@ struct Polynomial {
             scale = any ? std::min(scale, e) : e;
             any = true;
           }
-    mpz_class x;
+    mpz_class& x = a;  // scratch
     for (int c = 0; c < 3; ++c)
       for (int m = 0; m < kCoefficients; ++m) {
         const Term& t = terms[m];
@@ -201,6 +254,36 @@ struct Polynomial {
     V = static_cast<long>(std::ldexp(v, kParameterBits));
   }
 
+  // F_c(t, u, v) evaluated in doubles as the filter evaluates it, when that evaluation is
+  // exact: the coefficients are exact and every product and sum is error-free (checked with
+  // fma and two-sum; a product of nonzero factors below 2^-960 or zero counts as inexact, since
+  // its error may not be representable). Then its sign is F_c's without GMP: grid-aligned
+  // meshes give many exact zeros at box corners, which the relative filter cannot certify.
+  bool exact_in_doubles(int c, double t, double u, double v, double& out) const {
+    if (!filter_ok || !coefficients_exact[c]) return false;
+    const double* k = rounded[c];
+    bool ok = true;
+    auto mul = [&ok](double a, double b) { return exact_product(a, b, ok); };
+    auto add = [&ok](double a, double b) { return two_sum(a, b, ok); };
+    const double g0 = add(k[C0], mul(k[CT], t)), gu = add(k[CU], mul(k[CTU], t)), gv = add(k[CV], mul(k[CTV], t));
+    out = add(g0, add(mul(gu, u), mul(gv, v)));
+    return ok;
+  }
+
+  // n . F(t, u, v) the same way: exact when every F_c that n weighs is exact in doubles and the
+  // products and sums are error-free (axis-aligned and other short directions of grid meshes).
+  bool exact_direction_in_doubles(const Eigen::Vector3d& n, double t, double u, double v, double& out) const {
+    bool ok = true;
+    out = 0;
+    for (int c = 0; c < 3 && ok; ++c) {
+      if (n[c] == 0) continue;
+      double f;
+      if (!exact_in_doubles(c, t, u, v, f)) return false;
+      out = two_sum(out, exact_product(n[c], f, ok), ok);
+    }
+    return ok;
+  }
+
   int exact_sign(int c, double t, double u, double v) {
     set_parameters(t, u, v);
     exact_value(c, sum);
@@ -214,7 +297,7 @@ struct Polynomial {
     bool any = false;
     for (int c = 0; c < 3; ++c)
       if (n[c] != 0) n_scale = any ? std::min(n_scale, dyadic(n[c]).exponent) : dyadic(n[c]).exponent, any = true;
-    mpz_class total = 0, value;
+    total = 0;
     for (int c = 0; c < 3; ++c) {
       if (n[c] == 0) continue;
       exact_value(c, value);
@@ -295,8 +378,13 @@ bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double va
     for (int i = 0; i < 8; ++i) zero |= sign[i] == 0;
     for (int i = 0; i < 8 && unknown && !zero && !(positive && negative); ++i) {
       if (sign[i] != 2) continue;
-      ++stats.exact_signs;
-      sign[i] = poly.exact_sign(c, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      double exact_value;
+      if (!params.exact_only && poly.exact_in_doubles(c, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2), exact_value)) {
+        sign[i] = (exact_value > 0) - (exact_value < 0);
+      } else {
+        ++stats.exact_signs;
+        sign[i] = poly.exact_sign(c, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      }
       positive |= sign[i] == 1;
       negative |= sign[i] == -1;
       zero |= sign[i] == 0;
@@ -319,15 +407,30 @@ bool excluded(Polynomial& poly, const Box& b, const CcdParams& params, double va
                                                 std::fabs(n[2]) * magnitudes[2][i]) + kTinyAbsolute;
         if (value > bound) sign[i] = 1;
         else if (value < -bound) sign[i] = -1;
+        else {
+          // Every coordinate that n weighs is exactly zero at the corner (a zero magnitude
+          // means so, as in the coordinate test above), so n . F is exactly zero there: the
+          // direction cannot exclude the box (a flat sheet's normal, F_z identically zero).
+          bool all_zero = true;
+          for (int c = 0; c < 3; ++c) all_zero &= n[c] == 0 || magnitudes[c][i] == 0;
+          if (all_zero) sign[i] = 0;
+        }
       }
       positive |= sign[i] == 1;
       negative |= sign[i] == -1;
-      if (positive && negative) break;
+      zero |= sign[i] == 0;
+      if ((positive && negative) || zero) break;
     }
     for (int i = 0; i < 8 && !zero && !(positive && negative); ++i) {
       if (sign[i] != 2) continue;
-      ++stats.exact_signs;
-      sign[i] = poly.exact_direction_sign(n, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      double exact_value;
+      if (!params.exact_only &&
+          poly.exact_direction_in_doubles(n, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2), exact_value)) {
+        sign[i] = (exact_value > 0) - (exact_value < 0);
+      } else {
+        ++stats.exact_signs;
+        sign[i] = poly.exact_direction_sign(n, corner(b, i, 0), corner(b, i, 1), corner(b, i, 2));
+      }
       positive |= sign[i] == 1;
       negative |= sign[i] == -1;
       zero |= sign[i] == 0;
@@ -404,13 +507,17 @@ CcdResult solve(const Pair& q, const CcdParams& params) {
           throw Error("ccd: non-finite coordinate (point " + std::to_string(k) + ", time " + std::to_string(s) + ")");
 
   CcdResult result;
-  Polynomial poly(q);
+  // Per-thread workspace, fully reset for each pair (results do not depend on what it held).
+  thread_local Polynomial poly;
+  thread_local std::vector<Box> stack;
+  poly.reset(q);
   std::int64_t sequence = 0;
   Box children[2];
   int split = -1;
 
   // Detection, depth first (the set of boxes examined for a miss does not depend on the order).
-  std::vector<Box> stack{Box{{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, sequence++}};
+  stack.clear();
+  stack.push_back(Box{{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, sequence++});
   bool found = false;
   while (!stack.empty() && !found) {
     const Box b = stack.back();

@@ -11,7 +11,9 @@ namespace loom::physics {
 
 class CholmodSolver {
  public:
-  CholmodSolver();
+  // openmp false: CHOLMOD's OpenMP parallel regions run on the calling thread (the OpenMP
+  // max-active-levels setting is 0 during each call and restored after it).
+  explicit CholmodSolver(bool openmp = false);
   ~CholmodSolver();
   CholmodSolver(const CholmodSolver&) = delete;
   CholmodSolver& operator=(const CholmodSolver&) = delete;
@@ -20,6 +22,7 @@ class CholmodSolver {
   // SolverError when CHOLMOD fails.
   void analyze(const Eigen::SparseMatrix<double>& A);
   bool analyzed() const;
+  bool openmp() const;
   // Numeric factorisation A = L Lᵀ with the analysed pattern. Returns -1 on success, else the
   // row of A (its own numbering) at which A was found not positive definite.
   long factorize(const Eigen::SparseMatrix<double>& A);

@@ -64,6 +64,12 @@ struct IntegratorParams {
   LinearSolver linear_solver = LinearSolver::Cholmod;
   FillOrdering ordering = FillOrdering::NestedDissection;  // of the Cholesky factorisation
   int dissection_leaf_size = 64;   // vertices per nested-dissection leaf
+  // CHOLMOD's own OpenMP loops (inside its supernodal factorisation): false runs them on the
+  // calling thread. CHOLMOD opens a parallel region of 4 threads per large supernode; on the
+  // 2-core machine the thread hand-offs cost more than they save (sheet_on_sphere, 40 frames:
+  // linear solve 13.5 s with them, 7.2 s without; the uniform 16,641-vertex sheet 14.5 s and
+  // 8.1 s over 4 frames). The factors are the same either way.
+  bool cholmod_openmp = false;
   double cg_tolerance = 1e-8;      // relative residual
   int cg_max_iterations = 1000;
   CgPreconditioner cg_preconditioner = CgPreconditioner::IncompleteCholesky;
@@ -179,6 +185,9 @@ void visit(V& v, IntegratorParams& p) {
            "fill-reducing ordering of the simplicial LDLT (linear_solver cholesky; CHOLMOD picks its own)");
   v.field("dissection_leaf_size", p.dissection_leaf_size, core::Range::at_least(1), "",
           "vertices per nested-dissection leaf");
+  v.field("cholmod_openmp", p.cholmod_openmp,
+          "let CHOLMOD's supernodal factorisation open its OpenMP parallel regions (false: serial, "
+          "faster on few cores; the factors are the same)");
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
   v.choice("cg_preconditioner", p.cg_preconditioner,

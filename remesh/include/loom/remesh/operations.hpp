@@ -88,6 +88,11 @@ class MeshOperations {
   // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
+  // A necessary condition of can_collapse(h) == Done, much cheaper (no link condition, no
+  // orientation or aspect tests): every edge the collapse would create is at most
+  // 1 - collapse_hysteresis in the metric. For loops that try every edge; false means the
+  // collapse would be refused (the refusal's reason is can_collapse's).
+  bool collapse_sizes_ok(core::HalfedgeId h) const;
   // Vertex relocation (issue 16): moves an unpinned vertex to material point `u`. An interior
   // vertex moves anywhere in its star; a boundary vertex only along its boundary segment (its two
   // boundary neighbours and it exactly collinear, else BoundaryCorner; `u` is projected onto the

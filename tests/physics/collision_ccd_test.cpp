@@ -193,11 +193,24 @@ TEST(CollisionCcd, FilterAgreesWithExactArithmetic) {
   filtered.exact_only = false;
   long filtered_exact_signs = 0, exact_only_signs = 0, hits = 0;
   std::uniform_int_distribution<int> cell(0, 6);
-  for (int trial = 0; trial < 240; ++trial) {
-    const int kind_of_trial = trial % 3;  // 0: small integers (many exact zeros, coplanarities)
-    const bool integer = kind_of_trial == 0, grid = kind_of_trial == 1;
+  std::uniform_int_distribution<int> scale_pick(0, 3);
+  for (int trial = 0; trial < 320; ++trial) {
+    // 0: small integers (many exact zeros, coplanarities); 1: flat grid pieces (below);
+    // 2: random; 3: mixed scales, components near 1, near 2^-100 and signed zeros, so that the
+    // coefficients' inputs span more than 120 bits (the GMP path of the coefficients)
+    const int kind_of_trial = trial % 4;
+    const bool integer = kind_of_trial == 0, grid = kind_of_trial == 1, mixed = kind_of_trial == 3;
+    auto component = [&] {
+      const double c = coord(rng);
+      switch (scale_pick(rng)) {
+        case 0: return std::ldexp(c, -100);
+        case 1: return trial % 8 == 3 ? -0.0 : 0.0;
+        default: return c;
+      }
+    };
     auto rv = [&] {
-      if (integer) return Vector3d(small(rng), small(rng), 0.5 * small(rng) * (trial % 4 == 0 ? 0 : 1));
+      if (integer) return Vector3d(small(rng), small(rng), 0.5 * small(rng) * (trial % 8 == 0 ? 0 : 1));
+      if (mixed) return Vector3d(component(), component(), component());
       return Vector3d(coord(rng), coord(rng), coord(rng));
     };
     Vector3d x[8];

@@ -73,6 +73,10 @@ inline double two_sum(double a, double b, bool& exact) {
 // Parameters t, u, v are multiples of 2^-50 (at most 50 bisections).
 constexpr int kParameterBits = 50;
 
+// The exact fast paths below (error-free products and sums in doubles, zero magnitudes meaning
+// exact zeros) assume IEEE arithmetic with gradual underflow, as the filter's bounds do: no
+// flush-to-zero or denormals-are-zero mode (Loom never sets them; -ffast-math code loaded into
+// the process could).
 // a b, with `exact` cleared unless it is error-free: checked with fma; a product of nonzero
 // factors that is zero or below 2^-960 counts as inexact (its error may not be representable).
 inline double exact_product(double a, double b, bool& exact) {
@@ -134,7 +138,7 @@ struct Polynomial {
     coefficient_terms(q.kind, terms);
     auto add = [&](const Eigen::Vector3d& n) {
       const double m = n.cwiseAbs().maxCoeff();
-      if (m > 0 && std::isfinite(m)) directions.push_back(n / m);
+      if (m > 0 && std::isfinite(m) && n.allFinite()) directions.push_back(n / m);
     };
     for (int s = 0; s < 2; ++s) {
       Eigen::Vector3d x[4];
@@ -170,8 +174,11 @@ struct Polynomial {
           for (int i = 0; i < t.count; ++i) {
             const Dyadic& x = d[t.point[i]][t.time[i]][c];
             if (x.mantissa == 0) continue;
-            const __int128 z = static_cast<__int128>(x.mantissa) << (x.exponent - lo);
-            sum += t.sign[i] > 0 ? z : -z;
+            // the magnitude is shifted (a left shift of a negative value is undefined), then signed
+            const std::uint64_t magnitude =
+                x.mantissa < 0 ? std::uint64_t(0) - static_cast<std::uint64_t>(x.mantissa) : static_cast<std::uint64_t>(x.mantissa);
+            const __int128 z = static_cast<__int128>(static_cast<unsigned __int128>(magnitude) << (x.exponent - lo));
+            sum += (t.sign[i] > 0) == (x.mantissa > 0) ? z : -z;
           }
           bool exact = true;
           const double v = truncated_double(sum, lo, exact);

@@ -19,6 +19,9 @@ constexpr double kOrient3dBound = 8.0 * kUnitRoundoff;
 // Below this permanent a product may have underflowed and the relative bound does not hold.
 constexpr double kSmallestPermanent = 1e-250;
 
+// The zero-permanent shortcuts below assume gradual underflow (a rounded difference is zero only
+// when the coordinates are equal): no flush-to-zero or denormals-are-zero mode, which Loom never
+// sets.
 // Nonzero coordinate differences at least this large cannot make a product of two (orient2d) or
 // three (orient3d) of them underflow to zero: 2^-340 cubed is 2^-1020, above the smallest
 // subnormal 2^-1074.

@@ -49,7 +49,7 @@ struct CcdResult {
   double v = 0.0;        //   weights of f1, f2 (f0 gets 1-u-v); EE: positions along edges a, b
   bool capped = false;   // hit only because max_boxes was reached (still conservative)
   std::int64_t boxes = 0;           // parameter boxes examined
-  std::int64_t exact_signs = 0;     // corner signs the filter left to exact arithmetic
+  std::int64_t exact_signs = 0;     // corner signs the filter left to GMP (not those decided exactly in doubles)
 };
 
 using Vec3 = Eigen::Vector3d;

@@ -276,17 +276,23 @@ CandidatePairs candidate_pairs(const SweptMesh& a, const SweptMesh& b) {
 }
 
 CandidatePairs self_candidate_pairs(const SweptMesh& mesh) {
+  const PairFilter all = [](int, int) { return true; };
+  return self_candidate_pairs(mesh, all, all);
+}
+
+CandidatePairs self_candidate_pairs(const SweptMesh& mesh, const PairFilter& keep_vertex_face,
+                                    const PairFilter& keep_edge_edge) {
   require_updated(mesh);
   CandidatePairs out;
   const auto& faces = mesh.faces();
   const auto& edges = mesh.edges();
   out.vertex_face = parallel_overlaps(mesh.vertex_bvh(), mesh.face_bvh(), [&](int v, int f, PairList& found) {
-    if (!face_has(faces, f, v)) found.push_back({v, f});
+    if (!face_has(faces, f, v) && keep_vertex_face(v, f)) found.push_back({v, f});
   });
   out.edge_edge = parallel_self_overlaps(mesh.edge_bvh(), [&](int e, int g, PairList& found) {
     const auto& p = edges[e];
     const auto& q = edges[g];
-    if (p[0] != q[0] && p[0] != q[1] && p[1] != q[0] && p[1] != q[1]) found.push_back({e, g});
+    if (p[0] != q[0] && p[0] != q[1] && p[1] != q[0] && p[1] != q[1] && keep_edge_edge(e, g)) found.push_back({e, g});
   });
   return out;
 }

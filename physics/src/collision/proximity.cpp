@@ -177,7 +177,18 @@ std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd
                                           bool interior_only) {
   check_distance(distance);
   mesh.update(x, x, 0.5 * distance);  // boxes of primitives closer than `distance` overlap
-  const CandidatePairs c = self_candidate_pairs(mesh);
+  // The narrow phase's own test, applied during the traversal: vf_pairs and ee_pairs below then
+  // see only the pairs they keep, in the same order, so the result is that of the unfiltered
+  // candidates (their proximity is recomputed for the few kept).
+  const auto keep = [&](const ProximityPair& p) { return !(p.distance >= distance || (interior_only && !p.interior)); };
+  const auto& faces = mesh.faces();
+  const auto& edges = mesh.edges();
+  const CandidatePairs c = self_candidate_pairs(
+      mesh,
+      [&](int v, int f) { return keep(vertex_face_proximity(at(x, v), at(x, faces(f, 0)), at(x, faces(f, 1)), at(x, faces(f, 2)))); },
+      [&](int e, int g) {
+        return keep(edge_edge_proximity(at(x, edges[e][0]), at(x, edges[e][1]), at(x, edges[g][0]), at(x, edges[g][1])));
+      });
   std::vector<ProximityPair> out;
   vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, interior_only, out);
   ee_pairs(mesh, x, mesh, x, c.edge_edge, distance, interior_only, out);

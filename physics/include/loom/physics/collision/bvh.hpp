@@ -4,6 +4,7 @@
 // candidate vertex-face and edge-edge pairs whose boxes overlap (adjacent primitives skipped).
 // CGAL-free; the traversal order is fixed, so results are reproducible.
 #include <array>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -99,6 +100,14 @@ struct CandidatePairs {
 };
 CandidatePairs candidate_pairs(const SweptMesh& a, const SweptMesh& b);
 CandidatePairs self_candidate_pairs(const SweptMesh& mesh);
+// The same pairs filtered during the traversal: only those keep_vertex_face(v, f) and
+// keep_edge_edge(e, g) accept are stored, so candidates a narrow phase rejects are never stored
+// or sorted (a smooth fine sheet has millions per step and keeps none). Equal to filtering
+// self_candidate_pairs(mesh) afterwards, in the same order. The filters run concurrently and
+// must not modify shared state.
+using PairFilter = std::function<bool(int, int)>;
+CandidatePairs self_candidate_pairs(const SweptMesh& mesh, const PairFilter& keep_vertex_face,
+                                    const PairFilter& keep_edge_edge);
 
 // Overlapping face pairs: between meshes (face of A, face of B), or within one mesh (f < g,
 // faces sharing a vertex skipped).

@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <vector>
+
+#include "loom/core/closest_point.hpp"
 
 namespace loom::remesh {
 
@@ -35,6 +38,7 @@ const char* to_string(OpStatus s) {
     case OpStatus::Removed: return "removed";
     case OpStatus::NoImprovement: return "no_improvement";
     case OpStatus::OutsideStar: return "outside_star";
+    case OpStatus::WorldDeviation: return "world_deviation";
   }
   return "unknown";
 }
@@ -307,23 +311,104 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
   return {OpStatus::Done, r};
 }
 
-namespace {
+double aspect_floor(const core::SizingTensor& M, double aspect_min) {
+  const double tr = M.trace(), det = M.determinant();
+  const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double hi = tr / 2 + disc, lo = tr / 2 - disc;
+  if (!(hi > 0) || !(lo > 0)) return 0;
+  // sqrt(λmin/λmax) >= aspect_min, with a relative tolerance for tensors clamped to the bound.
+  return std::sqrt(lo / hi) >= aspect_min * (1 - 1e-9) ? aspect_min : 0.0;
+}
 
-// Smallest angle (rad) of triangle (a, b, c) measured in the metric M.
-double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                        const core::SizingTensor& M) {
+double metric_max_cosine(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                         const core::SizingTensor& M, const std::array<bool, 3>& skip) {
   const Eigen::Vector2d p[3] = {a, b, c};
-  double worst = M_PI;
+  double worst = -1;
   for (int k = 0; k < 3; ++k) {
-    Eigen::Vector2d e1 = p[(k + 1) % 3] - p[k], e2 = p[(k + 2) % 3] - p[k];
-    double n1 = std::sqrt(std::max(0.0, e1.dot(M * e1))), n2 = std::sqrt(std::max(0.0, e2.dot(M * e2)));
-    if (n1 == 0 || n2 == 0) return 0;
-    worst = std::min(worst, std::acos(std::clamp(e1.dot(M * e2) / (n1 * n2), -1.0, 1.0)));
+    const Eigen::Vector2d e1 = p[(k + 1) % 3] - p[k], e2 = p[(k + 2) % 3] - p[k];
+    const double n1 = std::sqrt(std::max(0.0, e1.dot(M * e1))), n2 = std::sqrt(std::max(0.0, e2.dot(M * e2)));
+    if (n1 == 0 || n2 == 0) return 1;
+    if (!skip[k]) worst = std::max(worst, std::clamp(e1.dot(M * e2) / (n1 * n2), -1.0, 1.0));
   }
   return worst;
 }
 
+double metric_max_cosine(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                         const core::SizingTensor& M) {
+  return metric_max_cosine(a, b, c, M, {false, false, false});
+}
+
+bool forced_corner(const core::Mesh& m, VertexId v) {
+  // A boundary vertex of degree 2 has one triangle: its angle is the boundary's own.
+  int degree = 0;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
+    (void)h;
+    if (++degree > 2) return false;
+  }
+  return degree == 2 && m.is_border(m.halfedge(v));
+}
+
+double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                        const core::SizingTensor& M) {
+  return std::acos(metric_max_cosine(a, b, c, M));
+}
+
+namespace {
+
+constexpr double kCosineMargin = 1e-13;  // numerical tie tolerance, not a method threshold
+
+// Largest distance of the sample points of one star surface (its centre, the midpoints of its
+// spokes, its triangles' centroids) to the nearest triangle of another: `centre` with the ring
+// `ring` (triangles (centre, ring[k], ring[k+1]), `closed` when the ring wraps) against
+// `other_centre` with the same ring.
+double one_sided_deviation(const Eigen::Vector3d& centre, const Eigen::Vector3d& other_centre,
+                           const std::vector<Eigen::Vector3d>& ring, bool closed) {
+  const std::size_t n = ring.size(), tris = closed ? n : n - 1;
+  const auto distance = [&](const Eigen::Vector3d& p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < tris; ++k) {
+      const Eigen::Vector3d &a = other_centre, &b = ring[k], &c = ring[(k + 1) % n];
+      const Eigen::Vector3d w = core::closest_point_triangle(p, a, b, c);
+      best = std::min(best, (p - (w[0] * a + w[1] * b + w[2] * c)).norm());
+    }
+    return best;
+  };
+  double worst = distance(centre);
+  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, distance(0.5 * (centre + ring[k])));
+  for (std::size_t k = 0; k < tris; ++k) worst = std::max(worst, distance((centre + ring[k] + ring[(k + 1) % n]) / 3));
+  return worst;
+}
+
 }  // namespace
+
+double MeshOperations::star_mean_edge(VertexId v) const {
+  const Mesh& m = mesh_.mesh();
+  double sum = 0;
+  int n = 0;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
+    sum += (ev(mesh_.x(m.source(h))) - ev(mesh_.x(v))).norm();
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector3d& x_new) const {
+  const Mesh& m = mesh_.mesh();
+  // The ring around v: face(h_k) of the k-th halfedge h_k ending at v is the triangle
+  // (ring[k], v, ring[k+1]). A boundary vertex's m.halfedge(v) is its border halfedge (the
+  // convention the operations keep), so rotating by one puts the border gap between the last
+  // entry and the first.
+  std::vector<Eigen::Vector3d> ring;
+  bool closed = true;
+  for (HalfedgeId h : CGAL::halfedges_around_target(m.halfedge(v), m)) {
+    if (m.is_border(h)) closed = false;
+    ring.push_back(ev(mesh_.x(m.source(h))));
+  }
+  if (ring.size() < 2) return 0;
+  if (!closed) std::rotate(ring.begin(), ring.begin() + 1, ring.end());
+  const Eigen::Vector3d x_old = ev(mesh_.x(v));
+  return std::max(one_sided_deviation(x_new, x_old, ring, closed), one_sided_deviation(x_old, x_new, ring, closed));
+}
 
 OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) {
   Mesh& m = mesh_.mesh();
@@ -371,7 +456,8 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
   if (transfer_.metric) Mv = transfer_.metric(target);
   else
     for (int k = 0; k < 3; ++k) Mv += w[k] * mesh_.sizing(vs[k]);
-  double before = M_PI, after = M_PI;
+  // The star's smallest metric angle before and after, as the largest cosine (acos is monotone).
+  double before = -1, after = -1, aspect_before = 1, aspect_after = 1;
   for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
     const VertexId s = m.source(g);  // every neighbour, across the border too
     const Eigen::Vector2d d = target - ev(mesh_.u(s));
@@ -381,10 +467,25 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
     const Eigen::Vector2d up = ev(mesh_.u(p)), uq = ev(mesh_.u(q));
     const core::SizingTensor M = (mesh_.sizing(v) + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
     const core::SizingTensor Mn = (Mv + mesh_.sizing(p) + mesh_.sizing(q)) / 3;
-    before = std::min(before, metric_min_angle(ev(mesh_.u(v)), up, uq, M));
-    after = std::min(after, metric_min_angle(target, up, uq, Mn));
+    // Angles at a forced corner (forced_corner) are the boundary's and do not count.
+    const std::array<bool, 3> skip = {false, forced_corner(m, p), forced_corner(m, q)};
+    before = std::max(before, metric_max_cosine(ev(mesh_.u(v)), up, uq, M, skip));
+    after = std::max(after, metric_max_cosine(target, up, uq, Mn, skip));
+    aspect_before = std::min(aspect_before, aspect_ratio(ev(mesh_.u(v)), up, uq));
+    aspect_after = std::min(aspect_after, aspect_ratio(target, up, uq));
   }
-  if (!(after > before)) return OpStatus::NoImprovement;
+  // The star's quality, compared lexicographically: first its smallest material aspect up to
+  // aspect_min (METHOD.md §3's bound: a move may not make it worse, and one that raises a star
+  // below the bound is taken), then its smallest metric angle.
+  const double floor = aspect_floor(mesh_.sizing(v), params_.sizing.aspect_min);
+  const double floor_before = std::min(aspect_before, floor), floor_after = std::min(aspect_after, floor);
+  if (floor_after < floor_before) return OpStatus::LowAspect;
+  // The angle must rise by more than improve.smooth_min_gain_deg (and by more than a margin of
+  // 1e-13 in the cosine, so that a tie decided by rounding is no improvement).
+  if (!(floor_after > floor_before) &&
+      !(after < before - kCosineMargin &&
+        std::acos(after) > std::acos(before) + params_.improve.smooth_min_gain_deg * M_PI / 180))
+    return OpStatus::NoImprovement;
   // x, x0 and v interpolated linearly in the home face (the attribute transfer of a relocation).
   Eigen::Vector3d x = Eigen::Vector3d::Zero(), x0 = x, vel = x;
   for (int k = 0; k < 3; ++k) {
@@ -392,6 +493,7 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
     x0 += w[k] * ev(mesh_.x0(vs[k]));
     vel += w[k] * ev(mesh_.velocity(vs[k]));
   }
+  if (star_world_deviation(v, x) > params_.improve.max_world_deviation * star_mean_edge(v)) return OpStatus::WorldDeviation;
   mesh_.u(v) = unew;
   mesh_.x(v) = Point3(x.x(), x.y(), x.z());
   mesh_.x0(v) = Point3(x0.x(), x0.y(), x0.z());

@@ -53,6 +53,11 @@ QualityReport measure_quality(const core::ClothMesh& cm) {
   q.edges = m.number_of_edges();
   q.vertices = m.number_of_vertices();
   std::vector<double> angle[3], aspect[3];
+  // Triangles per vertex: a boundary vertex with one triangle has its angle forced.
+  std::vector<int> incident(m.num_vertices(), 0);
+  for (core::FaceId f : m.faces())
+    for (core::VertexId v : cm.face_vertices(f)) ++incident[v.idx()];
+  q.metric_min_angle_unforced_deg = 180;
   for (core::FaceId f : m.faces()) {
     auto vs = cm.face_vertices(f);
     Eigen::Vector2d u[3];
@@ -73,6 +78,13 @@ QualityReport measure_quality(const core::ClothMesh& cm) {
     double Au = 0.5 * ((u[1] - u[0]).x() * (u[2] - u[0]).y() - (u[2] - u[0]).x() * (u[1] - u[0]).y());
     double Ax = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
     double Am = std::sqrt(std::max(0.0, M.determinant())) * Au;
+    for (int k = 0; k < 3; ++k) {  // the metric angle at vertex k, opposite side k
+      if (incident[vs[k].idx()] == 1) continue;
+      const double b2 = lm[(k + 1) % 3], c2 = lm[(k + 2) % 3];
+      const double bc = std::sqrt(b2 * c2);
+      const double ang = bc > 0 ? std::acos(std::clamp((b2 + c2 - lm[k]) / (2 * bc), -1.0, 1.0)) * 180 / M_PI : 0.0;
+      q.metric_min_angle_unforced_deg = std::min(q.metric_min_angle_unforced_deg, ang);
+    }
     const std::array<double, 3>* l2[3] = {&lu, &lx, &lm};
     const double areas[3] = {Au, Ax, Am};
     for (int s = 0; s < 3; ++s) {
@@ -115,6 +127,7 @@ core::json quality_to_json(const QualityReport& q) {
   j["material"] = to_json(q.material);
   j["world"] = to_json(q.world);
   j["metric"] = to_json(q.metric);
+  j["metric"]["min_angle_deg"]["min_unforced"] = q.metric_min_angle_unforced_deg;
   j["metric"]["edge_size"] = {{"share_le_1", q.edge_size.share_le_1},
                               {"share_in_half_one", q.edge_size.share_in_half_one},
                               {"share_in_sqrt2", q.edge_size.share_in_sqrt2},

@@ -4,6 +4,7 @@
 #include <CGAL/boost/graph/iterator.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <tuple>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "loom/core/format.hpp"
 #include "loom/remesh/face_estimate.hpp"
 #include "loom/remesh/operations.hpp"
+#include "improve.hpp"
 
 namespace loom::remesh {
 
@@ -129,7 +131,7 @@ std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
 }
 
 RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer,
-                       const FaceEstimate& estimate) {
+                       const FaceEstimate& estimate, bool improve) {
   check_face_budget(estimate, params.max_faces);  // before anything is allocated
   MeshOperations ops(cm, params, std::move(transfer));
   Mesh& m = cm.mesh();
@@ -222,27 +224,18 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
     for (HalfedgeId h : m.halfedges()) st.collapses_left += ops.can_collapse(h) == OpStatus::Done;
     st.collapse_converged = st.collapses_left == 0;
   }
-  // Research option: tangential relaxation of interior vertices toward the centroid of their
-  // neighbours (an affine-invariant point, so also the metric-space centroid for a locally
-  // constant metric), each move accepted only when it improves the worst metric angle
-  // around the vertex and keeps every edge valid; then flips.
-  if (params.relax_vertices) {
-    for (int sweep = 0; sweep < params.relax_sweeps; ++sweep) {
-      const std::size_t nv = m.num_vertices();
-      for (std::size_t vi = 0; vi < nv; ++vi) {
-        VertexId v(static_cast<Mesh::size_type>(vi));
-        if (m.is_removed(v) || m.is_isolated(v)) continue;
-        Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-        int n = 0;
-        for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
-          centroid += Eigen::Vector2d(cm.u(m.source(h)).x(), cm.u(m.source(h)).y());
-          ++n;
-        }
-        if (ops.relocate(v, centroid / n) == OpStatus::Done) ++st.relocations;
-      }
-      std::vector<FaceId> all(m.faces().begin(), m.faces().end());
-      st.flips += flip_edges(ops, all, st.flip_caps);
-    }
+  // Quality passes (remesher.hpp): smoothing of the worst elements, then quality swaps.
+  if (improve) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ImproveStats is;
+    smooth_vertices(ops, params.improve, &flip_edges, is);
+    quality_swaps(ops, params.improve, is);
+    st.relocations = is.relocations;
+    st.quality_swaps = is.quality_swaps;
+    st.flips += is.flips;
+    st.flip_caps += is.flip_caps;
+    st.relocation_world_max = is.world_displacement_max;
+    st.improve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   // Postcondition (remesher.hpp): every edge <= 1 in the metric. Guaranteed by the operations'
   // legality rules; checked here because a violation is a bug that quality telemetry would
@@ -269,7 +262,7 @@ RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const Sizing
   compute_sizing(cm, params.sizing, ctx, &sizing);  // METHOD.md §3 step 1
   AttributeTransfer t;
   t.conserve_momentum = params.conserve_momentum;
-  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm));  // from the face tensors
+  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm), params.improve.dynamic);  // from the face tensors
   st.sizing = sizing;
   return st;
 }
@@ -280,7 +273,7 @@ RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const
   AttributeTransfer t;
   t.metric = metric;
   t.conserve_momentum = params.conserve_momentum;
-  return run_remesh(cm, params, t, estimate);
+  return run_remesh(cm, params, t, estimate, true);
 }
 
 }  // namespace loom::remesh

@@ -48,8 +48,9 @@ TEST(RemeshCli, RemeshThenQualityMeetsTheSize) {
     }
   EXPECT_TRUE(j["metric"]["edge_size"].contains("share_le_1"));
   EXPECT_TRUE(j["metric"]["edge_size"].contains("share_in_sqrt2"));
-  // The research option: relaxation moves vertices and keeps the output valid.
-  auto relaxed = run_loom("remesh " + in + " --size 0.1,0.02,30 --relax -o " + dir + "/relaxed.obj --json");
+  // The quality passes (on by default) move vertices and keep the output valid; --no-improve is
+  // the plain remesher.
+  auto relaxed = run_loom("remesh " + in + " --size 0.1,0.02,30 -o " + dir + "/relaxed.obj --json");
   ASSERT_EQ(relaxed.exit_code, 0) << relaxed.out;
   EXPECT_GT(parse_json(relaxed.out)["relocations"].get<long>(), 100);
   EXPECT_EQ(run_loom("check " + dir + "/relaxed.obj").exit_code, 0);

@@ -1,6 +1,8 @@
 // Studies: key paths, variant expansion and validation, run summaries, resumable parallel runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -42,7 +44,10 @@ TEST(RunSummary, TotalsFromTelemetry) {
                     {"phases", {{"physics", 0.3}, {"remeshing", 0.1}}},
                     {"penetrations", f == 3 ? 2 : 0},
                     {"invariants_ok", f != 4},
-                    {"quality", {{"metric", {{"min_angle_deg", {{"p5", 30.0 + f}}}}}}}});
+                    {"improve_s", 0.01 * f},
+                    {"relocation_world_max", f == 2 ? 0.004 : 0.001},
+                    {"quality", {{"metric", {{"min_angle_deg", {{"p5", 30.0 + f}, {"min", 20.0 - f}}}}},
+                                 {"material", {{"aspect", {{"min", f == 3 ? 0.15 : 0.3}}}}}}}});
   core::json s = summarize_telemetry(recs);
   EXPECT_EQ(s["frames"], 4);
   EXPECT_DOUBLE_EQ(s["faces_mean"].get<double>(), 300.0);
@@ -54,6 +59,76 @@ TEST(RunSummary, TotalsFromTelemetry) {
   EXPECT_EQ(s["penetrations_total"].get<double>(), 2);
   EXPECT_FALSE(s["invariants_ok"].get<bool>());
   EXPECT_DOUBLE_EQ(s["metric_min_angle_p5_median"].get<double>(), 32.0);
+  // The worst frame (frame 0 included: its quality is the first remesh's).
+  EXPECT_DOUBLE_EQ(s["metric_min_angle_p5_worst"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(s["metric_min_angle_min_worst"].get<double>(), 16.0);
+  EXPECT_DOUBLE_EQ(s["material_aspect_min_worst"].get<double>(), 0.15);
+  // The quality passes: 0.01 + 0.02 + 0.03 + 0.04 s of the 1 s of frames 1..4.
+  EXPECT_NEAR(s["improve_share"].get<double>(), 0.10, 1e-12);
+  EXPECT_DOUBLE_EQ(s["relocation_world_max"].get<double>(), 0.004);
+}
+
+TEST(StaticRemeshStudy, CasesVariantsOutputsAndBadSettings) {
+  StaticRemeshSpec spec;
+  spec.ratios = {1, 5};
+  spec.angles_deg = {0, 45};
+  spec.variants = {{"improve", core::json::object()},
+                   {"plain", {{"improve.smooth_sweeps", 0}, {"improve.swap_sweeps", 0}}}};
+  const auto results = run_static_remesh_study(spec);
+  ASSERT_EQ(results.size(), 8u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto &a = results[i], &b = results[i + 4];
+    EXPECT_EQ(a.variant, "improve");
+    EXPECT_EQ(b.variant, "plain");
+    EXPECT_EQ(a.faces, b.faces) << "the quality passes do not change the face count";
+    EXPECT_EQ(b.relocations, 0);
+    EXPECT_LE(a.edge_max, 1.0);
+    EXPECT_EQ(a.metric_angles.size(), static_cast<std::size_t>(a.faces));
+    EXPECT_GE(a.metric_min, a.corner_bound - 1e-6 > 20 ? 20.0 : a.corner_bound - 1e-6);
+  }
+  EXPECT_NEAR(results[1].corner_bound, 90.0, 1e-9) << "1:1 at 45°: the square's corners stay right angles";
+  EXPECT_NEAR(results[3].corner_bound, 2 * std::atan(0.2) * 180 / M_PI, 1e-9) << "5:1 at 45°";
+  EXPECT_GT(results[3].metric_p5, results[7].metric_p5 + 2) << "5:1 at 45°, improve against plain";
+  const std::string dir = test::temp_dir();
+  const auto pngs = write_static_remesh_outputs(spec, results, dir);
+  EXPECT_EQ(pngs.size(), 4u);
+  const std::string csv = test::read_file(dir + "/static/summary.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9) << csv;
+  EXPECT_NE(csv.find("improve,5,45,\"0.1,0.02,45\""), std::string::npos) << csv;
+  EXPECT_NE(test::read_file(dir + "/static/summary.md").find("| plain | 5:1 | 45.0° |"), std::string::npos);
+  // A setting the remesh parameters do not have names the variant and the key path.
+  spec.variants = {{"typo", {{"improve.smooth_sweep", 2}}}};
+  try {
+    run_static_remesh_study(spec);
+    FAIL() << "an unknown key path was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("static_remesh.variants.typo.set.improve.smooth_sweep"), std::string::npos) << e.what();
+  }
+  spec.variants = {{"bad", {{"improve.smooth_sweeps", -1}}}};
+  EXPECT_THROW(run_static_remesh_study(spec), ConfigError);
+}
+
+TEST(StaticRemeshStudy, StudyFilesRefuseBadStaticParts) {
+  const std::string dir = test::temp_dir();
+  const auto refused = [&](const std::string& body, const std::string& message) {
+    const std::string path = test::write_text(dir, "s.json", body);
+    try {
+      load_study(path);
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  refused(R"({"static_remesh": {"ratios": [0.5], "angles_deg": [0]}})", "static_remesh.ratios");
+  refused(R"({"static_remesh": {"ratios": [5], "angles_deg": []}})", "static_remesh.angles_deg");
+  refused(R"({"static_remesh": {"ratios": [5], "angles_deg": ["x"]}})", "static_remesh.angles_deg[0]");
+  refused(R"({"static_remesh": {"ratios": [5], "angles_deg": [0], "size": 0}})", "static_remesh.size");
+  refused(R"({"static_remesh": {"ratio": [5]}})", "static_remesh.ratio");
+  refused(R"({})", "scenes");
+  // A study of only the static part is valid.
+  const StudySpec ok = load_study(test::write_text(dir, "ok.json", R"({"static_remesh": {"ratios": [5], "angles_deg": [0]}})"));
+  EXPECT_EQ(ok.static_remesh.ratios.size(), 1u);
+  EXPECT_TRUE(ok.scenes.empty());
 }
 
 TEST(RunSummary, MalformedTelemetryNamesLine) {

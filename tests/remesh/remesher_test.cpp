@@ -73,12 +73,24 @@ TEST_P(StaticRemesh, MeetsTheQualityTargets) {
   EXPECT_GE(q.metric.min_angle_deg.p5, 30.0);
   EXPECT_GE(q.metric.min_angle_deg.min, 15.0);
 
+  // Remeshing again: with the quality passes, at most 2% of the edges see a split, flip or
+  // collapse and at most 3% of the vertices move (the passes' gain threshold); without them
+  // (the plain remesher), at most 2% of the edges differ at all.
   ClothMesh again = m;
   RemeshStats st2 = remesh_static(again, RemeshParams{}, metric);
-  auto a = edge_set(m), b = edge_set(again);
+  std::cout << "  re-remesh: " << st2.operations() << " operations, " << st2.relocations << " relocations\n";
+  EXPECT_LE(static_cast<double>(st2.operations()), 0.02 * static_cast<double>(q.edges));
+  EXPECT_LE(static_cast<double>(st2.relocations), 0.03 * static_cast<double>(q.vertices));
+  RemeshParams plain;
+  plain.improve.smooth_sweeps = plain.improve.swap_sweeps = 0;
+  ClothMesh p1 = unit_square();
+  remesh_static(p1, plain, metric);
+  ClothMesh p2 = p1;
+  RemeshStats st3 = remesh_static(p2, plain, metric);
+  auto a = edge_set(p1), b = edge_set(p2);
   std::vector<std::array<double, 4>> diff;
   std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
-  std::cout << "  re-remesh: " << st2.operations() << " operations, " << diff.size() << " of " << a.size()
+  std::cout << "  plain re-remesh: " << st3.operations() << " operations, " << diff.size() << " of " << a.size()
             << " edges changed\n";
   EXPECT_LE(static_cast<double>(diff.size()), 0.02 * static_cast<double>(a.size()));
 }
@@ -164,13 +176,13 @@ TEST(RemesherPostcondition, EveryEdgeAtMostOneForStaticFields) {
   for (const char* spec : kPostconditionSpecs) {
     MetricField metric = parse_size_spec(spec);
     for (int n : {2, 7, 24}) {
-      for (bool relax : {false, true}) {
+      for (bool improve : {false, true}) {
         ClothMesh m = unit_square(n);
         auto ref = core::make_reference(m);
         RemeshParams p;
-        p.relax_vertices = relax;
+        if (!improve) p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
         const std::string what = std::string(spec) + " from " + std::to_string(n) + "x" + std::to_string(n) +
-                                 (relax ? " relaxed" : "");
+                                 (improve ? " with quality passes" : " plain");
         RemeshStats st;
         ASSERT_NO_THROW(st = remesh_static(m, p, metric)) << what;
         EXPECT_EQ(st.invalid_edges_left, 0) << what;
@@ -325,15 +337,17 @@ TEST(Quality, PercentilesNearestRank) {
   EXPECT_EQ(p.p50, 50);
 }
 
-TEST(Remesher, RelaxationRaisesTheWorstMetricAnglesAndKeepsTheTargets) {
-  // Research option relax_vertices (off by default): measured at 5:1, 30° and 0°.
+TEST(Remesher, QualityPassesRaiseTheWorstMetricAnglesAndKeepTheTargets) {
+  // The quality passes (remesh.improve, on by default) against the plain remesher, at 5:1, 30°
+  // and 0°: same faces, better angles, all edges still valid.
   for (const char* spec : {"0.1,0.02,30", "0.1,0.02,0"}) {
     MetricField metric = parse_size_spec(spec);
     ClothMesh plain = unit_square(), relaxed = unit_square();
     auto ref = core::make_reference(relaxed);
     RemeshParams p;
+    p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
     remesh_static(plain, p, metric);
-    p.relax_vertices = true;
+    p.improve = ImproveParams{};
     RemeshStats st = remesh_static(relaxed, p, metric);
     EXPECT_GT(st.relocations, 100) << spec;
     auto rep = core::check_invariants(relaxed, &ref);

@@ -145,11 +145,13 @@ const std::vector<Command>& commands() {
        "  --distance     per shared frame and cloth: symmetric Hausdorff distance (exact, certified to 1e-6 of\n"
        "                 the bounding-box diagonal) and area-weighted mean distance, and their maxima over frames\n"
        "  --frames K,... only these frames (each must exist in both runs)\n"},
-      {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--relax] [--max-faces N] [--json]",
+      {"remesh", "loom remesh MESH.obj --size SPEC -o OUT.obj [--no-improve] [--smooth-sweeps N] [--swap-sweeps N] [--max-faces N] [--json]",
        "remesh statically to an analytic size field (SPEC: h | hx,hy,deg | graded:h0,h1[,x0,x1])", cmd_remesh,
        "  --size SPEC   h, hx,hy,deg or graded:h0,h1[,x0,x1] (sizes in m)\n"
        "  -o FILE       the remeshed OBJ to write\n"
-       "  --relax       relax vertex positions after remeshing\n"
+       "  --no-improve  no quality passes (smoothing and quality swaps; remesh.improve)\n"
+       "  --smooth-sweeps N  smoothing sweeps (default 3; 0 off)\n"
+       "  --swap-sweeps N    quality-swap sweeps (default 2; 0 off)\n"
        "  --json        print the statistics as JSON\n"},
       {"quality", "loom quality MESH.obj [--size SPEC] [--json]",
        "mesh quality in material, world and metric space", cmd_quality,

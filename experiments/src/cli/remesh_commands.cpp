@@ -37,18 +37,29 @@ int max_faces_option(const Args& args, int fallback) {
                 ", got " + std::to_string(n));
   return static_cast<int>(n);
 }
+// --smooth-sweeps N / --swap-sweeps N (remesh.improve): 0 to 1000.
+int sweeps_option(const Args& args, const std::string& name, int fallback) {
+  const long n = args.get_int(name, fallback);
+  if (n < 0 || n > 1000) throw Error("--" + name + ": expected a sweep count from 0 to 1000, got " + std::to_string(n));
+  return static_cast<int>(n);
+}
 }  // namespace
 
 int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args(argv, {{"size", true}, {"o", true}, {"json", false}, {"relax", false}, {"max-faces", true}});
-  const std::string usage = "usage: loom remesh MESH.obj --size SPEC -o OUT.obj [--relax] [--max-faces N] [--json]";
+  Args args(argv, {{"size", true}, {"o", true}, {"json", false}, {"no-improve", false}, {"smooth-sweeps", true},
+                   {"swap-sweeps", true}, {"max-faces", true}});
+  const std::string usage =
+      "usage: loom remesh MESH.obj --size SPEC -o OUT.obj [--no-improve] [--smooth-sweeps N] [--swap-sweeps N] "
+      "[--max-faces N] [--json]";
   if (args.positional().size() != 1 || !args.has("size") || !args.has("o")) throw Error(usage);
   remesh::MetricField metric = remesh::parse_size_spec(args.get("size"));
   remesh::RemeshParams params;
   params.max_faces = max_faces_option(args, params.max_faces);
+  // The quality passes (remesh.improve): on by default; --no-improve is the plain remesher.
+  params.improve.smooth_sweeps = sweeps_option(args, "smooth-sweeps", args.has("no-improve") ? 0 : params.improve.smooth_sweeps);
+  params.improve.swap_sweeps = sweeps_option(args, "swap-sweeps", args.has("no-improve") ? 0 : params.improve.swap_sweeps);
   core::ClothMesh mesh = core::read_obj(args.positional()[0]);
   const core::InvariantReference ref = core::make_reference(mesh);
-  params.relax_vertices = args.has("relax");  // research option: tangential vertex relaxation
   // Refused before anything is split when the estimate exceeds --max-faces (RemeshError).
   remesh::RemeshStats st = remesh::remesh_static(mesh, params, metric);
   core::InvariantReport rep = core::check_invariants(mesh, &ref);
@@ -58,7 +69,8 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
   }
   core::write_obj(mesh, args.get("o"));
   core::json j = {{"splits", st.splits}, {"split_redirects", st.split_redirects}, {"flips", st.flips}, {"collapses", st.collapses},
-                  {"relocations", st.relocations}, {"estimated_faces", st.estimated_faces}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
+                  {"relocations", st.relocations}, {"quality_swaps", st.quality_swaps}, {"improve_seconds", st.improve_seconds},
+                  {"estimated_faces", st.estimated_faces}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
                   {"flip_caps", st.flip_caps}, {"collapses_left", st.collapses_left},
                   {"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"output", args.get("o")}};
   // A loop bound that stopped a loop leaves a valid mesh that is not fully optimised: say so.

@@ -45,8 +45,20 @@ int cmd_study(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   StudySpec spec = load_study(path);
   std::vector<StudyRun> runs = expand_study(spec, fs::path(path).parent_path().string());
   if (args.has("dry-run")) {
+    for (const auto& v : spec.static_remesh.variants.empty() ? std::vector<StaticVariantSpec>{{"default", {}}}
+                                                             : spec.static_remesh.variants)
+      for (double r : spec.static_remesh.ratios)
+        for (double a : spec.static_remesh.angles_deg) out << "static " << v.name << " " << r << ":1 at " << a << " deg\n";
     for (const auto& r : runs) out << r.id << (r.uniform ? " (uniform)" : "") << "\n";
     return 0;
+  }
+  // The static part runs in-process first (seconds); the scenes' runs follow.
+  if (!spec.static_remesh.ratios.empty()) {
+    const auto results = run_static_remesh_study(spec.static_remesh);
+    const auto pngs = write_static_remesh_outputs(spec.static_remesh, results, args.get("out"));
+    out << "static remeshing: " << results.size() << " cases in " << (fs::path(args.get("out")) / "static").string()
+        << "/summary.md, " << pngs.size() << " histograms\n";
+    if (runs.empty()) return 0;
   }
   if (args.has("backend") || args.has("collect") || args.has("wait"))
     if (auto code = cmd_study_slurm(path, spec, runs, args, self_exe(), out, err)) return *code;

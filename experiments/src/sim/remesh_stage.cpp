@@ -90,6 +90,10 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   counts[0] += st.splits;
   counts[1] += st.flips;
   counts[2] += st.collapses;
+  improve_.relocations += st.relocations;
+  improve_.swaps += st.quality_swaps;
+  improve_.seconds += st.improve_seconds;
+  improve_.world_max = std::max(improve_.world_max, st.relocation_world_max);
   bound_hits_ += st.flip_caps + (st.collapses_left > 0);
   if (c == 0) {
     const remesh::SizingStats& z = st.sizing;
@@ -180,6 +184,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   sim.sync_meshes();
   long counts[4] = {0, 0, 0, 0};
   separation_totals_ = SeparationTotals{};
+  improve_ = ImproveTotals{};
   bound_hits_ = 0;
   for (int c = 0; c < sim.num_cloths(); ++c)
     if (scene_.cloths[c].remesh.enabled && !scene_.cloths[c].remesh.uniform_once) remesh_cloth(sim, c, t, counts);
@@ -193,6 +198,12 @@ void RemeshStage::frame(Simulation& sim, double t) {
   extra["separation_converged"] = separation_totals_.converged;
   extra["remesh_rollbacks"] = separation_totals_.rollbacks;
   extra["remesh_bound_hits"] = bound_hits_;
+  // The quality passes (remesh.improve): counts, wall time (inside the remeshing phase) and the
+  // largest world displacement a relocation caused this frame.
+  extra["relocations"] = improve_.relocations;
+  extra["quality_swaps"] = improve_.swaps;
+  extra["improve_s"] = improve_.seconds;
+  extra["relocation_world_max"] = improve_.world_max;
 }
 
 void RemeshStage::measure(Simulation& sim) {

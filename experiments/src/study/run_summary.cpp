@@ -16,6 +16,8 @@ const std::vector<QualityKey>& quality_keys() {
   static const std::vector<QualityKey> keys = {
       {"quality.metric.min_angle_deg.p5", "metric_min_angle_p5"},
       {"quality.metric.min_angle_deg.min", "metric_min_angle_min"},
+      {"quality.metric.min_angle_deg.min_unforced", "metric_min_angle_unforced"},
+      {"quality.material.aspect.min", "material_aspect_min"},
       {"quality.world.min_angle_deg.p5", "world_min_angle_p5"},
       {"quality.material.min_angle_deg.p5", "material_min_angle_p5"},
       {"quality.metric.edge_size.share_le_1", "edge_share_le_1"},
@@ -62,6 +64,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   std::vector<double> faces, verts, wall;
   std::map<std::string, double> phases;
   std::map<std::string, std::vector<double>> quality;
+  double relocation_s = 0, relocation_world_max = 0;
   double penetrations = 0, splits = 0, flips = 0, collapses = 0, impacts = 0, rollbacks = 0, bound_hits = 0;
   double penetrations_max = 0, stretch_max = 0, stretch_p99_max = 0, impacts_max = 0, pairs_max = 0;
   bool invariants_ok = true;
@@ -73,6 +76,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
     if (frame > 0) {  // frame 0 is the initial state: no time step behind it
       ++frames;
       wall.push_back(num(r, "wall_s"));
+      relocation_s += num(r, "improve_s");
       if (auto p = r.find("phases"); p != r.end() && p->is_object())
         for (auto it = p->begin(); it != p->end(); ++it)
           if (it->is_number()) phases[it.key()] += it->get<double>();
@@ -89,6 +93,7 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
     bound_hits += num(r, "remesh_bound_hits");
     flips += num(r, "flips");
     collapses += num(r, "collapses");
+    relocation_world_max = std::max(relocation_world_max, num(r, "relocation_world_max"));
     if (auto it = r.find("invariants_ok"); it != r.end() && it->is_boolean()) invariants_ok &= it->get<bool>();
     for (const auto& q : quality_keys())
       if (const core::json* v = get_by_key_path(r, q.record_path); v && v->is_number())
@@ -126,7 +131,15 @@ core::json summarize_telemetry(const std::vector<core::json>& records) {
   s["remesh_bound_hits_total"] = bound_hits;
   s["flips"] = flips;
   s["collapses"] = collapses;
-  for (const auto& [k, v] : quality) s[k + "_median"] = median(v);
+  // Quality: the median over frames and the worst frame (every key is larger-is-better).
+  for (const auto& [k, v] : quality) {
+    s[k + "_median"] = median(v);
+    s[k + "_worst"] = *std::min_element(v.begin(), v.end());
+  }
+  // The quality passes (remesh.improve): their share of the wall time and the largest world
+  // displacement of a relocated vertex.
+  s["improve_share"] = wall_total > 0 ? relocation_s / wall_total : 0.0;
+  s["relocation_world_max"] = relocation_world_max;
   return s;
 }
 

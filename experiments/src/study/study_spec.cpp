@@ -15,6 +15,7 @@ StudySpec load_study(const std::string& path) {
   StudySpec s;
   try {
     core::read_params(j, s);
+    check_static_variants(s.static_remesh);
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.key_path(), std::string(e.what()).substr(e.key_path().size() + 2));
   }

@@ -119,6 +119,18 @@ class JsonReadVisitor {
       }
     }
   }
+  void field(const char* key, std::vector<double>& v, const char* doc) {
+    if (const json* x = find(key)) {
+      if (!x->is_array()) type_error(key, "an array of numbers", *x);
+      v.clear();
+      for (std::size_t i = 0; i < x->size(); ++i) {
+        if (!(*x)[i].is_number() || !std::isfinite((*x)[i].get<double>()))
+          throw ConfigError(child_path(path_, key) + "[" + std::to_string(i) + "]",
+                            "expected a finite number, got " + json_type_name((*x)[i]));
+        v.push_back((*x)[i].get<double>());
+      }
+    }
+  }
   void field(const char* key, std::vector<std::string>& v, const char* doc) {
     if (const json* x = find(key)) {
       if (!x->is_array()) type_error(key, "an array of strings", *x);
@@ -246,6 +258,7 @@ class JsonWriteVisitor {
   void field(const char* key, std::vector<int>& v, const char*) { out[key] = v; }
   void field(const char* key, json& v, const char*) { out[key] = v; }
   void field(const char* key, std::vector<std::string>& v, const char*) { out[key] = v; }
+  void field(const char* key, std::vector<double>& v, const char*) { out[key] = v; }
   template <class E>
   void choice(const char* key, E& e, const std::vector<std::pair<const char*, E>>& names, const char*) {
     for (const auto& [n, val] : names)
@@ -302,6 +315,7 @@ class DocVisitor {
   void field(const char* key, std::vector<int>& v, const char* doc) { add(key, json(v).dump(), "", "", doc); }
   void field(const char* key, json& v, const char* doc) { add(key, v.dump(), "", "", doc); }
   void field(const char* key, std::vector<std::string>& v, const char* doc) { add(key, json(v).dump(), "", "", doc); }
+  void field(const char* key, std::vector<double>& v, const char* doc) { add(key, json(v).dump(), "", "", doc); }
   template <class E>
   void choice(const char* key, E& e, const std::vector<std::pair<const char*, E>>& names, const char* doc) {
     std::string cur, all;

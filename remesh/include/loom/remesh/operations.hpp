@@ -4,6 +4,7 @@
 // predicate on material coordinates, returns a status when it refuses (never throws for that)
 // and carries attributes through one AttributeTransfer policy. Includes the CGAL mesh header:
 // include it only from the few remesh .cpp files and the remesh CLI.
+#include <array>
 #include <functional>
 #include <string>
 
@@ -23,12 +24,15 @@ enum class OpStatus {
   BoundaryVertex,      // collapse: a boundary vertex may only move along a boundary edge
   BoundaryCorner,      // collapse: the removed boundary vertex is a corner of the boundary
   LinkCondition,       // collapse: the result would not be a 2-manifold
-  LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min
+  LowAspect,           // collapse: a changed triangle's aspect 12√3A/P² < aspect_min;
+                       // relocate and quality swap: the material aspect would fall below it
   EdgeTooLong,         // collapse: a new edge has size > 1 - α; flip: the new diagonal has
                        // size > 1 and the edge it replaces <= 1; relocate: an edge > 1
   Removed,             // the element no longer exists
   NoImprovement,       // relocate: the move would not improve the worst metric angle
   OutsideStar,         // relocate: the target lies outside the vertex's star
+  WorldDeviation,      // relocate: the world surface would move by more than
+                       // improve.max_world_deviation
 };
 const char* to_string(OpStatus s);
 
@@ -59,6 +63,7 @@ class MeshOperations {
   MeshOperations(core::ClothMesh& mesh, const RemeshParams& params, AttributeTransfer transfer = {});
 
   core::ClothMesh& mesh() { return mesh_; }
+  const core::ClothMesh& mesh() const { return mesh_; }
   const RemeshParams& params() const { return params_; }
   const AttributeTransfer& transfer() const { return transfer_; }
 
@@ -97,11 +102,22 @@ class MeshOperations {
   // vertex moves anywhere in its star; a boundary vertex only along its boundary segment (its two
   // boundary neighbours and it exactly collinear, else BoundaryCorner; `u` is projected onto the
   // segment and must fall strictly inside it, else OutsideStar). Refused when a triangle around
-  // it would not be positive (exact predicate), an edge around it would get size > 1, or the
-  // smallest metric angle of its star would not increase. x, x0, v and the vertex sizing (or the
+  // it would not be positive (exact predicate), an edge around it would get size > 1, the star's
+  // smallest material aspect would fall below min(floor, its value before) (LowAspect; floor =
+  // aspect_floor(sizing(v), aspect_min)), or the move improves neither that (a star below the
+  // floor rising) nor the star's smallest metric angle by more than improve.smooth_min_gain_deg,
+  // angles at forced corners left out (NoImprovement; forced_corner), or the star's world
+  // surface would move by more than improve.max_world_deviation of its mean world edge length
+  // (WorldDeviation: the distance between the old and new star surfaces at their vertices, edge
+  // midpoints and centroids, each to the nearest triangle of the other). x, x0, v and the vertex sizing (or the
   // analytic metric, when the transfer has one) are interpolated linearly in the old star
   // triangle containing u.
   OpStatus relocate(core::VertexId v, const Eigen::Vector2d& u);
+
+  // The relocation's world-deviation bound (WorldDeviation above): the distance between the
+  // star of v and the same star with v at x_new, and the star's mean world edge length.
+  double star_world_deviation(core::VertexId v, const Eigen::Vector3d& x_new) const;
+  double star_mean_edge(core::VertexId v) const;
 
  private:
   core::ClothMesh& mesh_;
@@ -109,6 +125,27 @@ class MeshOperations {
   AttributeTransfer transfer_;
   bool flip_size_guard_ = false;
 };
+
+// Largest cosine of the angles of the triangle (a, b, c) measured in the metric M (1 when
+// degenerate): the cosine of its smallest angle, for comparisons without acos.
+double metric_max_cosine(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                         const core::SizingTensor& M);
+// The same over the angles at the corners k with skip[k] false (-1 when all are skipped).
+double metric_max_cosine(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                         const core::SizingTensor& M, const std::array<bool, 3>& skip);
+// True for a boundary vertex with a single triangle (a corner of degree 2): that triangle's
+// angle there is the boundary's own, which no operation can change (quality.hpp's "forced").
+bool forced_corner(const core::Mesh& m, core::VertexId v);
+// Smallest angle (rad) of the triangle (a, b, c) measured in the metric M (0 when degenerate).
+double metric_min_angle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                        const core::SizingTensor& M);
+
+// The material-space aspect floor the quality passes (relocation, quality swaps) keep for
+// triangles sized by M: aspect_min when M's own anisotropy sqrt(λmin/λmax) is at least
+// aspect_min (a tensor the dynamic sizing field can produce, METHOD.md §2), else 0: in a metric
+// more anisotropic than that (a static target field), triangles that are good in the metric
+// have a lower material aspect, and the metric decides.
+double aspect_floor(const core::SizingTensor& M, double aspect_min);
 
 // Material-space aspect ratio 12√3 A / P² of the triangle (a, b, c) (1 for equilateral).
 double aspect_ratio(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);

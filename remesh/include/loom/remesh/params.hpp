@@ -31,6 +31,36 @@ struct SizingParams {
   double obstacle_distance_factor = 10.0;
 };
 
+// Quality improvement after the collapse loop (issue 16; remesher.hpp, "Quality passes").
+struct ImproveParams {
+  // Run the passes in dynamic remeshing (every frame of a simulation) too. Static remeshing
+  // (loom remesh, remesh_static) always runs them. Off by default, measured over the shipped
+  // scenes (docs/STUDIES.md, remesh_quality): the passes take 2-7% of the frame and lift the
+  // remeshing share past 10% in five scenes, and earlier versions of them raised sphere_sweep's
+  // largest stretch to 5-6.6 in one frame; a research option in simulations until both are fixed.
+  bool dynamic = false;
+  // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
+  // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.
+  int smooth_sweeps = 8;
+  // A vertex is relocated when the smallest metric angle of its star is below this.
+  double smooth_below_deg = 40.0;
+  // Each move tries its target, then points 1/2, 1/4, ... of the way there (this many halvings).
+  int smooth_backtracks = 6;
+  // A relocation must raise its star's smallest metric angle by more than this (a star below
+  // the aspect floor rising is enough by itself), so that a remesh of a remeshed mesh finds
+  // (almost) nothing left to move.
+  double smooth_min_gain_deg = 0.25;
+  // A relocation may move the cloth's world surface in the star by at most this fraction of the
+  // star's mean world edge length (largest distance between the old and the new star surfaces,
+  // measured at their vertices, edge midpoints and centroids): a vertex slides along a flat or
+  // gently curved cloth but does not cut across a fold.
+  double max_world_deviation = 0.02;
+  // Final quality edge swap: sweeps flipping interior edges whose two triangles' smallest
+  // metric angle rises by more than swap_min_gain_deg (edge sizes guarded). 0 turns it off.
+  int swap_sweeps = 2;
+  double swap_min_gain_deg = 0.5;
+};
+
 struct RemeshParams {
   bool enabled = true;                 // remesh every frame (false: fixed mesh)
   // Refine once at the start to an isotropic size_min mesh, then keep it (ARCSim's
@@ -57,8 +87,7 @@ struct RemeshParams {
   // grows past it (remesh/face_estimate.hpp).
   int max_faces = core::default_max_faces;
   bool conserve_momentum = false;      // correct velocities on collapse
-  bool relax_vertices = false;         // research option: tangential relaxation in the metric
-  int relax_sweeps = 3;                // relaxation sweeps over the interior vertices
+  ImproveParams improve;               // smoothing and quality swaps after the collapse loop
 };
 
 template <class V>
@@ -87,6 +116,25 @@ void visit(V& v, SizingParams& p) {
 }
 
 template <class V>
+void visit(V& v, ImproveParams& p) {
+  v.field("dynamic", p.dynamic, "run the quality passes in every frame's remesh too (research option)");
+  v.field("smooth_sweeps", p.smooth_sweeps, core::Range::at_least(0), "",
+          "vertex-relocation sweeps over the worst elements after the collapse loop (0: off)");
+  v.field("smooth_below_deg", p.smooth_below_deg, core::Range::closed(0, 60), "deg",
+          "relocate vertices whose star has a metric angle below this");
+  v.field("smooth_backtracks", p.smooth_backtracks, core::Range::at_least(0), "",
+          "halvings of a refused move toward its target before giving up");
+  v.field("smooth_min_gain_deg", p.smooth_min_gain_deg, core::Range::nonnegative(), "deg",
+          "smallest rise of a star's smallest metric angle a relocation needs");
+  v.field("max_world_deviation", p.max_world_deviation, core::Range::nonnegative(), "",
+          "largest change of the world surface a relocation may cause, in star mean edge lengths");
+  v.field("swap_sweeps", p.swap_sweeps, core::Range::at_least(0), "",
+          "final quality edge-swap sweeps (0: off)");
+  v.field("swap_min_gain_deg", p.swap_min_gain_deg, core::Range::positive(), "deg",
+          "smallest rise of a quad's smallest metric angle that a quality swap needs");
+}
+
+template <class V>
 void visit(V& v, RemeshParams& p) {
   v.field("enabled", p.enabled, "remesh every frame");
   v.field("uniform_once", p.uniform_once, "refine once to an isotropic size_min mesh, then keep it fixed");
@@ -101,8 +149,7 @@ void visit(V& v, RemeshParams& p) {
   v.field("max_faces", p.max_faces, core::Range::at_least(1), "",
           "most triangles remeshing (or the cloth's generated sheet) may create; refused up front from the estimate");
   v.field("conserve_momentum", p.conserve_momentum, "momentum-conserving velocity correction on collapse");
-  v.field("relax_vertices", p.relax_vertices, "tangential relaxation in the metric (research option)");
-  v.field("relax_sweeps", p.relax_sweeps, core::Range::at_least(1), "", "relaxation sweeps when relax_vertices is on");
+  v.object("improve", p.improve, "quality passes after the collapse loop: smoothing and quality swaps");
 }
 
 }  // namespace loom::remesh

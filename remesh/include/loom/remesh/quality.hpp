@@ -34,13 +34,19 @@ struct EdgeSizeStats {
 struct QualityReport {
   std::size_t triangles = 0, edges = 0, vertices = 0;
   SpaceQuality material, world, metric;
+  // The smallest metric angle of any triangle at a corner that the boundary does not force: the
+  // angle at a boundary vertex with a single triangle is the boundary's own angle there (a
+  // corner of the square under a sheared metric measures 2 atan(hy/hx) at 45°), which no
+  // remesher can raise, so it is left out here (and only here).
+  double metric_min_angle_unforced_deg = 0;
   EdgeSizeStats edge_size;
 };
 
 QualityReport measure_quality(const core::ClothMesh& mesh);
 // {"triangles", "edges", "vertices", "material": {...}, "world": {...},
 //  "metric": {"min_angle_deg", "aspect", "edge_size": {share_le_1, share_in_half_one,
-//  share_in_sqrt2, max, ...}}}; every percentile object has min, p1, p5, p50.
+//  share_in_sqrt2, max, ...}}}; every percentile object has min, p1, p5, p50; the metric's
+//  min_angle_deg also has min_unforced.
 core::json quality_to_json(const QualityReport& q);
 
 // Minimum angle (degrees) and aspect 12√3A/P² of one triangle from its squared side lengths and

@@ -11,6 +11,14 @@
 // mean metric of the triangle's two other edges (no apex can make both valid), that edge is
 // split first (where the tensors jump; without it the loop cannot converge there).
 //
+// Quality passes (RemeshParams::improve, remesh/src/improve.hpp), after the collapse loop (in
+// remesh_static always, in remesh() only with improve.dynamic):
+// smoothing sweeps relocate the vertices of the worst elements in the metric (each move keeps
+// every star triangle positive, every edge <= 1, and raises the star's smallest metric angle),
+// each sweep followed by Delaunay flips; then quality swaps flip edges whose two triangles'
+// smallest metric angle rises. A relocated vertex takes x, x0 and v interpolated in the old
+// star at its new material point, so the cloth's surface moves only by that interpolation.
+//
 // Postcondition: when remesh() or remesh_static() returns, EVERY edge has size <= 1 in the metric
 // (MeshOperations::edge_size, the mean of its endpoints' sizing tensors, as measure_quality
 // reports it). The split loop ends only when no edge is > 1 (else it throws); after it, no
@@ -35,7 +43,10 @@ struct RemeshStats {
                                     // (RemeshParams::split_redirect_size), counted in splits
   long flips = 0;
   long collapses = 0;
-  long relocations = 0;             // vertex moves (research option relax_vertices)
+  long relocations = 0;             // vertex moves of the smoothing pass (RemeshParams::improve)
+  long quality_swaps = 0;           // flips of the final quality swap pass
+  double improve_seconds = 0;       // wall time of smoothing and quality swaps
+  double relocation_world_max = 0;  // largest world displacement of a relocated vertex (m)
   int split_rounds = 0;
   int collapse_rounds = 0;
   double estimated_faces = 0;       // the up-front estimate of the triangle count (face_estimate.hpp)

@@ -10,6 +10,7 @@
 
 #include "loom/core/params_io.hpp"
 #include "loom/experiments/study/slurm_spec.hpp"
+#include "loom/experiments/study/static_remesh_study.hpp"
 #include "loom/experiments/study/study_distance.hpp"
 
 namespace loom::experiments {
@@ -37,6 +38,7 @@ struct StudySpec {
   std::vector<SweepSpec> sweeps;
   SlurmSpec slurm;  // resources for --backend slurm
   DistanceSpec distance;  // distances to a reference variant, computed when the study is summarised
+  StaticRemeshSpec static_remesh;  // static remeshing of the unit square (static_remesh_study.hpp)
 };
 
 // One concrete run of a study.
@@ -78,7 +80,9 @@ void visit(V& v, StudySpec& s) {
   v.list("sweeps", s.sweeps, "parameter sweeps");
   v.object("slurm", s.slurm, "Slurm resources for loom study --backend slurm");
   v.object("distance", s.distance, "distances of every run to a reference variant of its scene");
-  v.check(!s.scenes.empty() || !V::reading, "scenes", "a study needs at least one scene");
+  v.object("static_remesh", s.static_remesh, "static remeshing of the unit square to constant metrics");
+  v.check(!s.scenes.empty() || !s.static_remesh.ratios.empty() || !V::reading, "scenes",
+          "a study needs at least one scene (or a static_remesh part)");
 }
 
 StudySpec load_study(const std::string& path);

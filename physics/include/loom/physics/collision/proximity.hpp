@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "loom/core/closest_point.hpp"
 #include "loom/physics/collision/bvh.hpp"
 #include "loom/physics/params.hpp"
 
@@ -16,8 +17,7 @@ namespace loom::physics::collision {
 inline double proximity_distance(const CollisionParams& p) { return 2.0 * p.repulsion_thickness; }
 
 // Closest point of triangle (a, b, c) to p, as barycentric weights of a, b, c (>= 0, sum 1).
-Eigen::Vector3d closest_point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+using core::closest_point_triangle;
 // Closest points of segments p0-p1 and q0-q1: parameters (s, t) in [0, 1] of p0 + s (p1 - p0) and
 // q0 + t (q1 - q0).
 Eigen::Vector2d closest_points_segments(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,

@@ -1,0 +1,219 @@
+// Quality passes after the collapse loop: smoothing and quality swaps (issue 16).
+#include "improve.hpp"
+
+#include <CGAL/boost/graph/iterator.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+#include <vector>
+
+namespace loom::remesh {
+
+using core::EdgeId;
+using core::FaceId;
+using core::HalfedgeId;
+using core::Mesh;
+using core::VertexId;
+
+namespace {
+
+Eigen::Vector2d ev(const core::Point2& p) { return {p.x(), p.y()}; }
+Eigen::Vector3d ev(const core::Point3& p) { return {p.x(), p.y(), p.z()}; }
+
+constexpr double kDegree = M_PI / 180;
+
+// Cosine of the smallest metric angle of face f, in the mean of its vertices' tensors (as
+// measure_quality), angles at forced corners left out.
+double face_max_cosine(const core::ClothMesh& cm, FaceId f) {
+  const auto vs = cm.face_vertices(f);
+  const core::SizingTensor M = (cm.sizing(vs[0]) + cm.sizing(vs[1]) + cm.sizing(vs[2])) / 3;
+  const core::Mesh& m = cm.mesh();
+  const std::array<bool, 3> skip = {forced_corner(m, vs[0]), forced_corner(m, vs[1]), forced_corner(m, vs[2])};
+  return metric_max_cosine(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2])), M, skip);
+}
+
+Eigen::Vector2d neighbour_centroid(const core::ClothMesh& cm, VertexId v) {
+  const Mesh& m = cm.mesh();
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) {
+    c += ev(cm.u(m.source(h)));
+    ++n;
+  }
+  return c / n;
+}
+
+// Tries the ideal point, then the neighbours' centroid, each at 1, 1/2, 1/4, ... of the way.
+bool try_move(MeshOperations& ops, VertexId v, int backtracks) {
+  core::ClothMesh& cm = ops.mesh();
+  const Eigen::Vector2d u0 = ev(cm.u(v));
+  Eigen::Vector2d targets[2];
+  int n = 0;
+  if (ideal_point(cm, v, targets[n])) ++n;
+  targets[n++] = neighbour_centroid(cm, v);
+  for (int t = 0; t < n; ++t) {
+    double step = 1;
+    for (int k = 0; k <= backtracks; ++k, step /= 2) {
+      const OpStatus s = ops.relocate(v, u0 + step * (targets[t] - u0));
+      if (s == OpStatus::Done) return true;
+      if (s == OpStatus::Pinned || s == OpStatus::BoundaryCorner || s == OpStatus::Removed) return false;
+    }
+  }
+  // Compass search: 8 directions of the vertex's metric, steps of 1/4, 1/8, ... of a unit edge.
+  const core::SizingTensor& M = cm.sizing(v);
+  const double det = M.determinant(), tr = M.trace();
+  if (!(det > 0) || !(tr > 0)) return false;
+  const double sd = std::sqrt(det);
+  const Eigen::Matrix2d Si = ((M + sd * Eigen::Matrix2d::Identity()) / std::sqrt(tr + 2 * sd)).inverse();
+  double step = 0.25;
+  for (int k = 0; k <= backtracks; ++k, step /= 2)
+    for (int d = 0; d < 8; ++d) {
+      const double a = d * M_PI / 4;
+      if (ops.relocate(v, u0 + step * (Si * Eigen::Vector2d(std::cos(a), std::sin(a)))) == OpStatus::Done) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+bool ideal_point(const core::ClothMesh& cm, VertexId v, Eigen::Vector2d& target) {
+  const Mesh& m = cm.mesh();
+  if (m.is_removed(v) || m.is_isolated(v)) return false;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+    if (m.is_border(g)) continue;
+    // Face (v, p, q) counter-clockwise: g ends at v, next(g) leaves v for p, q = source(g).
+    const VertexId p = m.target(m.next(g)), q = m.source(g);
+    const core::SizingTensor M = (cm.sizing(v) + cm.sizing(p) + cm.sizing(q)) / 3;
+    // S = M^(1/2) in closed form for a 2x2 symmetric positive definite M.
+    const double det = M.determinant(), tr = M.trace();
+    if (!(det > 0) || !(tr > 0)) return false;
+    const double sd = std::sqrt(det);
+    const Eigen::Matrix2d S = (M + sd * Eigen::Matrix2d::Identity()) / std::sqrt(tr + 2 * sd);
+    const Eigen::Matrix2d Si = S.inverse();
+    Eigen::Matrix2d R;
+    R << 0, -1, 1, 0;  // +90°: v lies left of p -> q
+    const Eigen::Vector2d up = ev(cm.u(p)), uq = ev(cm.u(q));
+    sum += 0.5 * (up + uq) + (std::sqrt(3.0) / 2) * (Si * R * S * (uq - up));
+    ++n;
+  }
+  if (n == 0) return false;
+  target = sum / n;
+  return target.allFinite();
+}
+
+void smooth_vertices(MeshOperations& ops, const ImproveParams& p, FlipLoop flip, ImproveStats& st) {
+  core::ClothMesh& cm = ops.mesh();
+  Mesh& m = cm.mesh();
+  const double cos_below = std::cos(p.smooth_below_deg * kDegree);
+  const double aspect_min = ops.params().sizing.aspect_min;
+  std::vector<char> dirty;
+  for (int sweep = 0; sweep < p.smooth_sweeps; ++sweep) {
+    std::vector<double> face_cos(m.num_faces(), -1), face_aspect(m.num_faces(), 1);
+    for (FaceId f : m.faces()) {
+      face_cos[f.idx()] = face_max_cosine(cm, f);
+      const auto vs = cm.face_vertices(f);
+      face_aspect[f.idx()] = aspect_ratio(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2])));
+    }
+    // Candidates: stars below aspect_min in material space first (by aspect), then stars with a
+    // metric angle below smooth_below_deg (by angle), ties by index.
+    std::vector<std::tuple<int, double, std::uint32_t>> cands;
+    for (VertexId v : m.vertices()) {
+      if (m.is_isolated(v) || cm.kept(v)) continue;
+      if (sweep > 0 && !dirty[v.idx()]) continue;  // its star is as it was when its move failed
+      double worst = -1, aspect = 1;  // the star's largest cosine and smallest aspect
+      for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+        if (!m.is_border(h)) {
+          worst = std::max(worst, face_cos[m.face(h).idx()]);
+          aspect = std::min(aspect, face_aspect[m.face(h).idx()]);
+        }
+      if (aspect < aspect_floor(cm.sizing(v), aspect_min)) cands.emplace_back(0, aspect, v.idx());
+      else if (worst > cos_below) cands.emplace_back(1, -worst, v.idx());
+    }
+    std::sort(cands.begin(), cands.end());
+    std::vector<FaceId> active;
+    long moved = 0;
+    for (const auto& c : cands) {
+      const VertexId v(std::get<2>(c));
+      const Eigen::Vector3d x_old = ev(cm.x(v));
+      if (!try_move(ops, v, p.smooth_backtracks)) continue;
+      ++moved;
+      st.world_displacement_max = std::max(st.world_displacement_max, (ev(cm.x(v)) - x_old).norm());
+      for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+        if (!m.is_border(h)) active.push_back(m.face(h));
+    }
+    st.relocations += moved;
+    if (moved == 0) break;
+    std::sort(active.begin(), active.end());
+    active.erase(std::unique(active.begin(), active.end()), active.end());
+    st.flips += flip(ops, active, st.flip_caps);
+    // The next sweep retries only vertices whose star changed: those of the faces around moved
+    // vertices after the flips (a flip there changes only those faces' vertices' stars), and
+    // their neighbours (whose star shares a moved vertex).
+    dirty.assign(m.num_vertices(), 0);
+    for (FaceId f : active)
+      if (!m.is_removed(f))
+        for (VertexId w : cm.face_vertices(f)) {
+          dirty[w.idx()] = 1;
+          for (HalfedgeId h : CGAL::halfedges_around_target(w, m)) dirty[m.source(h).idx()] = 1;
+        }
+  }
+}
+
+double swap_gain(const MeshOperations& ops, EdgeId e) {
+  if (ops.can_flip(e) != OpStatus::Done) return -std::numeric_limits<double>::infinity();
+  const core::ClothMesh& cm = ops.mesh();
+  const Mesh& m = cm.mesh();
+  const HalfedgeId h = m.halfedge(e);
+  const VertexId i = m.source(h), j = m.target(h), k = m.target(m.next(h)), l = m.target(m.next(m.opposite(h)));
+  const Eigen::Vector2d ui = ev(cm.u(i)), uj = ev(cm.u(j)), uk = ev(cm.u(k)), ul = ev(cm.u(l));
+  const core::SizingTensor &Mi = cm.sizing(i), &Mj = cm.sizing(j), &Mk = cm.sizing(k), &Ml = cm.sizing(l);
+  // Before: (i, j, k) and (j, i, l); after: (k, l, j) and (l, k, i) (MeshOperations::flip).
+  const double before = std::acos(std::max(metric_max_cosine(ui, uj, uk, (Mi + Mj + Mk) / 3),
+                                           metric_max_cosine(uj, ui, ul, (Mj + Mi + Ml) / 3)));
+  const double after = std::acos(std::max(metric_max_cosine(uk, ul, uj, (Mk + Ml + Mj) / 3),
+                                          metric_max_cosine(ul, uk, ui, (Ml + Mk + Mi) / 3)));
+  // A swap may not create a triangle below the aspect floor (aspect_floor) in material space
+  // unless the pair had a worse one, and then may not make the worst worse.
+  const double aspect_before = std::min(aspect_ratio(ui, uj, uk), aspect_ratio(uj, ui, ul));
+  const double aspect_after = std::min(aspect_ratio(uk, ul, uj), aspect_ratio(ul, uk, ui));
+  const double floor = aspect_floor((Mi + Mj + Mk + Ml) / 4, ops.params().sizing.aspect_min);
+  if (aspect_after < std::min(aspect_before, floor))
+    return -std::numeric_limits<double>::infinity();
+  return after - before;
+}
+
+void quality_swaps(MeshOperations& ops, const ImproveParams& p, ImproveStats& st) {
+  Mesh& m = ops.mesh().mesh();
+  const double min_gain = p.swap_min_gain_deg * kDegree;
+  std::vector<char> used;
+  for (int sweep = 0; sweep < p.swap_sweeps; ++sweep) {
+    std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> cands;
+    for (EdgeId e : m.edges()) {
+      if (m.is_border(e)) continue;
+      const double g = swap_gain(ops, e);
+      if (!(g > min_gain)) continue;
+      const std::uint32_t a = m.vertex(e, 0).idx(), b = m.vertex(e, 1).idx();
+      cands.emplace_back(-g, std::min(a, b), std::max(a, b));
+    }
+    std::sort(cands.begin(), cands.end());
+    used.assign(m.num_faces(), 0);
+    long swapped = 0;
+    for (const auto& [neg_gain, a, b] : cands) {
+      const HalfedgeId h = m.halfedge(VertexId(a), VertexId(b));
+      if (h == Mesh::null_halfedge()) continue;
+      const FaceId f0 = m.face(h), f1 = m.face(m.opposite(h));
+      if (used[f0.idx()] || used[f1.idx()]) continue;
+      if (ops.flip(m.edge(h)) != OpStatus::Done) continue;
+      used[f0.idx()] = used[f1.idx()] = 1;
+      ++swapped;
+    }
+    st.quality_swaps += swapped;
+    if (swapped == 0) break;
+  }
+}
+
+}  // namespace loom::remesh

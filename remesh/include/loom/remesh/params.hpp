@@ -35,9 +35,9 @@ struct SizingParams {
 struct ImproveParams {
   // Run the passes in dynamic remeshing (every frame of a simulation) too. Static remeshing
   // (loom remesh, remesh_static) always runs them. Off by default, measured over the shipped
-  // scenes (docs/STUDIES.md, remesh_quality): the passes take 2-7% of the frame and lift the
-  // remeshing share past 10% in five scenes, and earlier versions of them raised sphere_sweep's
-  // largest stretch to 5-6.6 in one frame; a research option in simulations until both are fixed.
+  // scenes (docs/STUDIES.md, remesh_quality): they take 6-19% of the wall time, lift remeshing
+  // past 10% of the frame, and bring self-impacts to the sweep scenes (154 in sphere_sweep, 738
+  // in box_sweep, against 0); a research option in simulations until both are fixed.
   bool dynamic = false;
   // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
   // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.

@@ -45,7 +45,23 @@ Eigen::Vector2d neighbour_centroid(const core::ClothMesh& cm, VertexId v) {
   return c / n;
 }
 
-// Tries the ideal point, then the neighbours' centroid, each at 1, 1/2, 1/4, ... of the way.
+// The compass search of try_move: directions evenly spaced in the vertex's metric, the first
+// step this fraction of a unit metric edge (then halved smooth_backtracks times). Constants of
+// the search pattern, like the halving itself, not method thresholds.
+constexpr int kCompassDirections = 8;
+constexpr double kCompassFirstStep = 0.25;
+
+// S = M^(1/2) of a 2x2 symmetric positive definite M in closed form; false when M is not.
+bool metric_sqrt(const core::SizingTensor& M, Eigen::Matrix2d& S) {
+  const double det = M.determinant(), tr = M.trace();
+  if (!(det > 0) || !(tr > 0)) return false;
+  const double sd = std::sqrt(det);
+  S = (M + sd * Eigen::Matrix2d::Identity()) / std::sqrt(tr + 2 * sd);
+  return true;
+}
+
+// Tries the ideal point, then the neighbours' centroid, each at 1, 1/2, 1/4, ... of the way,
+// then a compass search around the vertex.
 bool try_move(MeshOperations& ops, VertexId v, int backtracks) {
   core::ClothMesh& cm = ops.mesh();
   const Eigen::Vector2d u0 = ev(cm.u(v));
@@ -61,16 +77,13 @@ bool try_move(MeshOperations& ops, VertexId v, int backtracks) {
       if (s == OpStatus::Pinned || s == OpStatus::BoundaryCorner || s == OpStatus::Removed) return false;
     }
   }
-  // Compass search: 8 directions of the vertex's metric, steps of 1/4, 1/8, ... of a unit edge.
-  const core::SizingTensor& M = cm.sizing(v);
-  const double det = M.determinant(), tr = M.trace();
-  if (!(det > 0) || !(tr > 0)) return false;
-  const double sd = std::sqrt(det);
-  const Eigen::Matrix2d Si = ((M + sd * Eigen::Matrix2d::Identity()) / std::sqrt(tr + 2 * sd)).inverse();
-  double step = 0.25;
+  Eigen::Matrix2d S;
+  if (!metric_sqrt(cm.sizing(v), S)) return false;
+  const Eigen::Matrix2d Si = S.inverse();
+  double step = kCompassFirstStep;
   for (int k = 0; k <= backtracks; ++k, step /= 2)
-    for (int d = 0; d < 8; ++d) {
-      const double a = d * M_PI / 4;
+    for (int d = 0; d < kCompassDirections; ++d) {
+      const double a = d * 2 * M_PI / kCompassDirections;
       if (ops.relocate(v, u0 + step * (Si * Eigen::Vector2d(std::cos(a), std::sin(a)))) == OpStatus::Done) return true;
     }
   return false;
@@ -88,11 +101,8 @@ bool ideal_point(const core::ClothMesh& cm, VertexId v, Eigen::Vector2d& target)
     // Face (v, p, q) counter-clockwise: g ends at v, next(g) leaves v for p, q = source(g).
     const VertexId p = m.target(m.next(g)), q = m.source(g);
     const core::SizingTensor M = (cm.sizing(v) + cm.sizing(p) + cm.sizing(q)) / 3;
-    // S = M^(1/2) in closed form for a 2x2 symmetric positive definite M.
-    const double det = M.determinant(), tr = M.trace();
-    if (!(det > 0) || !(tr > 0)) return false;
-    const double sd = std::sqrt(det);
-    const Eigen::Matrix2d S = (M + sd * Eigen::Matrix2d::Identity()) / std::sqrt(tr + 2 * sd);
+    Eigen::Matrix2d S;
+    if (!metric_sqrt(M, S)) return false;
     const Eigen::Matrix2d Si = S.inverse();
     Eigen::Matrix2d R;
     R << 0, -1, 1, 0;  // +90°: v lies left of p -> q

@@ -32,7 +32,37 @@ core::json to_json(const SpaceQuality& q) {
   return {{"min_angle_deg", to_json(q.min_angle_deg)}, {"aspect", to_json(q.aspect)}};
 }
 
+// Squared metric side lengths (side k opposite vertex k) and metric area of face f, in the mean
+// of its vertices' tensors.
+void face_metric(const core::ClothMesh& cm, core::FaceId f, std::array<double, 3>& l2, double& area) {
+  const auto vs = cm.face_vertices(f);
+  Eigen::Vector2d u[3];
+  Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    u[k] = {cm.u(vs[k]).x(), cm.u(vs[k]).y()};
+    M += cm.sizing(vs[k]) / 3;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d du = u[(k + 2) % 3] - u[(k + 1) % 3];
+    l2[k] = std::max(0.0, du.dot(M * du));
+  }
+  const double Au = 0.5 * ((u[1] - u[0]).x() * (u[2] - u[0]).y() - (u[2] - u[0]).x() * (u[1] - u[0]).y());
+  area = std::sqrt(std::max(0.0, M.determinant())) * Au;
+}
+
 }  // namespace
+
+std::vector<double> metric_min_angles_deg(const core::ClothMesh& cm) {
+  std::vector<double> out;
+  for (core::FaceId f : cm.mesh().faces()) {
+    std::array<double, 3> l2;
+    double area, angle, aspect;
+    face_metric(cm, f, l2, area);
+    triangle_quality(l2, area, angle, aspect);
+    out.push_back(angle);
+  }
+  return out;
+}
 
 Percentiles percentiles(std::vector<double> v) {
   Percentiles p;
@@ -62,22 +92,20 @@ QualityReport measure_quality(const core::ClothMesh& cm) {
     auto vs = cm.face_vertices(f);
     Eigen::Vector2d u[3];
     Eigen::Vector3d x[3];
-    Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
     for (int k = 0; k < 3; ++k) {
       u[k] = {cm.u(vs[k]).x(), cm.u(vs[k]).y()};
       x[k] = {cm.x(vs[k]).x(), cm.x(vs[k]).y(), cm.x(vs[k]).z()};
-      M += cm.sizing(vs[k]) / 3;
     }
     std::array<double, 3> lu, lx, lm;
     for (int k = 0; k < 3; ++k) {  // side k is opposite vertex k
       Eigen::Vector2d du = u[(k + 2) % 3] - u[(k + 1) % 3];
       lu[k] = du.squaredNorm();
       lx[k] = (x[(k + 2) % 3] - x[(k + 1) % 3]).squaredNorm();
-      lm[k] = std::max(0.0, du.dot(M * du));
     }
     double Au = 0.5 * ((u[1] - u[0]).x() * (u[2] - u[0]).y() - (u[2] - u[0]).x() * (u[1] - u[0]).y());
     double Ax = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
-    double Am = std::sqrt(std::max(0.0, M.determinant())) * Au;
+    double Am;
+    face_metric(cm, f, lm, Am);
     for (int k = 0; k < 3; ++k) {  // the metric angle at vertex k, opposite side k
       if (incident[vs[k].idx()] == 1) continue;
       const double b2 = lm[(k + 1) % 3], c2 = lm[(k + 2) % 3];

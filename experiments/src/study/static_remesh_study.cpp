@@ -44,31 +44,6 @@ double corner_bound_deg(const Eigen::Matrix2d& M) {
   return std::min(a, 180 - a);
 }
 
-// Per-triangle metric minimum angle (degrees), each face in the mean of its vertex tensors.
-std::vector<double> metric_angles(const core::ClothMesh& cm) {
-  std::vector<double> out;
-  for (core::FaceId f : cm.mesh().faces()) {
-    const auto vs = cm.face_vertices(f);
-    Eigen::Vector2d u[3];
-    Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
-    for (int k = 0; k < 3; ++k) {
-      u[k] = {cm.u(vs[k]).x(), cm.u(vs[k]).y()};
-      M += cm.sizing(vs[k]) / 3;
-    }
-    std::array<double, 3> l2;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector2d d = u[(k + 2) % 3] - u[(k + 1) % 3];
-      l2[k] = std::max(0.0, d.dot(M * d));
-    }
-    const Eigen::Vector2d e1 = u[1] - u[0], e2 = u[2] - u[0];
-    const double area = 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x()) * std::sqrt(std::max(0.0, M.determinant()));
-    double angle, aspect;
-    remesh::triangle_quality(l2, area, angle, aspect);
-    out.push_back(angle);
-  }
-  return out;
-}
-
 std::string label(double x) {
   std::ostringstream os;
   os << x;
@@ -119,7 +94,7 @@ std::vector<StaticCaseResult> run_static_remesh_study(const StaticRemeshSpec& sp
         r.share_in_half_one = q.edge_size.share_in_half_one;
         r.relocations = st.relocations;
         r.quality_swaps = st.quality_swaps;
-        r.metric_angles = metric_angles(mesh);
+        r.metric_angles = remesh::metric_min_angles_deg(mesh);
         out.push_back(std::move(r));
       }
   }

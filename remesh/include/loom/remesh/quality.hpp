@@ -49,6 +49,10 @@ QualityReport measure_quality(const core::ClothMesh& mesh);
 //  min_angle_deg also has min_unforced.
 core::json quality_to_json(const QualityReport& q);
 
+// Per-triangle minimum angle (degrees) in the metric, in face order (the values whose
+// percentiles QualityReport::metric holds), for histograms.
+std::vector<double> metric_min_angles_deg(const core::ClothMesh& mesh);
+
 // Minimum angle (degrees) and aspect 12√3A/P² of one triangle from its squared side lengths and
 // its area (used by the measures above and by study plots reading frames back).
 void triangle_quality(const std::array<double, 3>& l2, double area, double& min_angle, double& aspect);

@@ -115,12 +115,93 @@ bool ideal_point(const core::ClothMesh& cm, VertexId v, Eigen::Vector2d& target)
   return target.allFinite();
 }
 
-void smooth_vertices(MeshOperations& ops, const ImproveParams& p, FlipLoop flip, ImproveStats& st) {
+namespace {
+
+// The largest cosine (smallest metric angle) over the faces touching any of `vs`.
+double region_max_cosine(const core::ClothMesh& cm, const std::vector<VertexId>& vs) {
+  const Mesh& m = cm.mesh();
+  double worst = -1;
+  for (VertexId v : vs)
+    for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
+      if (!m.is_border(h)) worst = std::max(worst, face_max_cosine(cm, m.face(h)));
+  return worst;
+}
+
+}  // namespace
+
+void split_forced_corners(MeshOperations& ops, const ImproveParams& p, double below_deg, FlipLoop flip,
+                          ImproveStats& st) {
+  if (!(p.corner_split_below_deg > 0) || p.smooth_sweeps == 0) return;  // a split needs smoothing
   core::ClothMesh& cm = ops.mesh();
   Mesh& m = cm.mesh();
-  const double cos_below = std::cos(p.smooth_below_deg * kDegree);
+  const double cos_below = std::cos(p.corner_split_below_deg * kDegree);
+  // The interior edge to split for corner v, or the null edge.
+  const auto corner_edge = [&](VertexId v) {
+    if (m.is_removed(v) || !forced_corner(m, v)) return Mesh::null_edge();
+    for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+      if (m.is_border(g)) continue;
+      // The corner's one triangle (v, a, b): g ends at v, next(g) leaves it for a, b = source(g).
+      const HalfedgeId ab = m.next(m.next(g));
+      if (m.is_border(m.opposite(ab))) return Mesh::null_edge();  // a lone triangle
+      const VertexId a = m.target(m.next(g)), b = m.source(g);
+      const core::SizingTensor M = (cm.sizing(v) + cm.sizing(a) + cm.sizing(b)) / 3;
+      const bool small = metric_max_cosine(ev(cm.u(v)), ev(cm.u(a)), ev(cm.u(b)), M, {true, false, false}) > cos_below;
+      return small ? m.edge(ab) : Mesh::null_edge();
+    }
+    return Mesh::null_edge();
+  };
+  std::vector<VertexId> corners;
+  for (VertexId v : m.vertices())
+    if (corner_edge(v) != Mesh::null_edge()) corners.push_back(v);
+  for (VertexId v : corners) {
+    const EdgeId e = corner_edge(v);  // again: an earlier split may have changed it
+    if (e == Mesh::null_edge()) continue;
+    // The split leaves the corner side's small angles as they are and halves the far apex's
+    // angle; whether smoothing the new vertex then does better is tried on a copy, which
+    // replaces the mesh only when the smallest metric angle over the faces touching the corner,
+    // the edge's ends, the far apex and the new vertex rose by more than smooth_min_gain_deg.
+    const HalfedgeId h = m.halfedge(e);
+    std::vector<VertexId> region = {v, m.source(h), m.target(h), m.target(m.next(h)), m.target(m.next(m.opposite(h)))};
+    const double before = region_max_cosine(cm, region);
+    core::ClothMesh trial = cm;  // same indices
+    MeshOperations tops(trial, ops.params(), ops.transfer());
+    tops.guard_flip_sizes(ops.flip_sizes_guarded());
+    const SplitResult r = tops.split(e);
+    if (r.status != OpStatus::Done) continue;
+    ImproveStats ts;
+    std::vector<FaceId> around;
+    for (HalfedgeId q : CGAL::halfedges_around_target(r.vertex, trial.mesh()))
+      if (!trial.mesh().is_border(q)) around.push_back(trial.mesh().face(q));
+    ts.flips += flip(tops, around, ts.flip_caps);
+    const std::vector<VertexId> created = {r.vertex};
+    smooth_vertices(tops, p, below_deg, flip, ts, &created);
+    region.push_back(r.vertex);
+    const double after = region_max_cosine(trial, region);
+    if (!(after < before && std::acos(after) > std::acos(before) + p.smooth_min_gain_deg * kDegree)) continue;
+    cm = std::move(trial);
+    ++st.corner_splits;
+    st.relocations += ts.relocations;
+    st.flips += ts.flips;
+    st.flip_caps += ts.flip_caps;
+    st.world_displacement_max = std::max(st.world_displacement_max, ts.world_displacement_max);
+  }
+}
+
+void smooth_vertices(MeshOperations& ops, const ImproveParams& p, double below_deg, FlipLoop flip, ImproveStats& st,
+                     const std::vector<VertexId>* only) {
+  core::ClothMesh& cm = ops.mesh();
+  Mesh& m = cm.mesh();
+  const double cos_below = std::cos(below_deg * kDegree);
   const double aspect_min = ops.params().sizing.aspect_min;
-  std::vector<char> dirty;
+  std::vector<char> dirty;  // the candidates of sweeps after the first (and of the first with `only`)
+  if (only) {
+    dirty.assign(m.num_vertices(), 0);
+    for (VertexId v : *only)
+      if (!m.is_removed(v)) {
+        dirty[v.idx()] = 1;
+        for (HalfedgeId h : CGAL::halfedges_around_target(v, m)) dirty[m.source(h).idx()] = 1;
+      }
+  }
   for (int sweep = 0; sweep < p.smooth_sweeps; ++sweep) {
     std::vector<double> face_cos(m.num_faces(), -1), face_aspect(m.num_faces(), 1);
     for (FaceId f : m.faces()) {
@@ -129,11 +210,11 @@ void smooth_vertices(MeshOperations& ops, const ImproveParams& p, FlipLoop flip,
       face_aspect[f.idx()] = aspect_ratio(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2])));
     }
     // Candidates: stars below aspect_min in material space first (by aspect), then stars with a
-    // metric angle below smooth_below_deg (by angle), ties by index.
+    // metric angle below below_deg (by angle), ties by index.
     std::vector<std::tuple<int, double, std::uint32_t>> cands;
     for (VertexId v : m.vertices()) {
       if (m.is_isolated(v) || cm.kept(v)) continue;
-      if (sweep > 0 && !dirty[v.idx()]) continue;  // its star is as it was when its move failed
+      if ((sweep > 0 || only) && !dirty[v.idx()]) continue;  // its star is as it was when its move failed
       double worst = -1, aspect = 1;  // the star's largest cosine and smallest aspect
       for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
         if (!m.is_border(h)) {
@@ -170,6 +251,86 @@ void smooth_vertices(MeshOperations& ops, const ImproveParams& p, FlipLoop flip,
           dirty[w.idx()] = 1;
           for (HalfedgeId h : CGAL::halfedges_around_target(w, m)) dirty[m.source(h).idx()] = 1;
         }
+  }
+}
+
+double collapse_min_angle(const MeshOperations& ops, HalfedgeId h) {
+  if (ops.can_collapse(h) != OpStatus::Done) return -std::numeric_limits<double>::infinity();
+  const core::ClothMesh& cm = ops.mesh();
+  const Mesh& m = cm.mesh();
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  const FaceId fa = m.face(h), fb = m.face(m.opposite(h));
+  double worst = -1;  // the largest cosine
+  for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+    if (m.is_border(g) || m.face(g) == fa || m.face(g) == fb) continue;
+    const auto vs = cm.face_vertices(m.face(g));
+    std::array<VertexId, 3> ws;
+    for (int c = 0; c < 3; ++c) ws[c] = vs[c] == v0 ? v1 : vs[c];
+    const core::SizingTensor M = (cm.sizing(ws[0]) + cm.sizing(ws[1]) + cm.sizing(ws[2])) / 3;
+    const std::array<bool, 3> skip = {forced_corner(m, ws[0]), forced_corner(m, ws[1]), forced_corner(m, ws[2])};
+    worst = std::max(worst, metric_max_cosine(ev(cm.u(ws[0])), ev(cm.u(ws[1])), ev(cm.u(ws[2])), M, skip));
+  }
+  return std::acos(worst);
+}
+
+void collapse_worst(MeshOperations& ops, const ImproveParams& p, FlipLoop flip, ImproveStats& st) {
+  if (!(p.collapse_below_deg > 0)) return;
+  core::ClothMesh& cm = ops.mesh();
+  Mesh& m = cm.mesh();
+  const double cos_below = std::cos(p.collapse_below_deg * kDegree), below = p.collapse_below_deg * kDegree;
+  const double aspect_min = ops.params().sizing.aspect_min;
+  // A face is bad below the aspect floor in material space or below the angle in the metric.
+  const auto low_aspect = [&](FaceId f) {
+    const auto vs = cm.face_vertices(f);
+    const core::SizingTensor M = (cm.sizing(vs[0]) + cm.sizing(vs[1]) + cm.sizing(vs[2])) / 3;
+    return aspect_ratio(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2]))) < aspect_floor(M, aspect_min);
+  };
+  for (int sweep = 0; sweep < p.collapse_sweeps; ++sweep) {
+    // Below the aspect floor first, then by angle, worst first; ties by index.
+    std::vector<std::tuple<int, double, std::uint32_t>> bad;
+    for (FaceId f : m.faces()) {
+      const double c = face_max_cosine(cm, f);
+      if (low_aspect(f)) bad.emplace_back(0, -c, f.idx());
+      else if (c > cos_below) bad.emplace_back(1, -c, f.idx());
+    }
+    std::sort(bad.begin(), bad.end());
+    long collapsed = 0;
+    for (const auto& [group, neg_cos, fi] : bad) {
+      const FaceId f(fi);
+      if (m.is_removed(f)) continue;
+      const bool aspect_bad = low_aspect(f);
+      if (!aspect_bad && !(face_max_cosine(cm, f) > cos_below)) continue;  // fixed meanwhile
+      // Of the six collapses of f's edges that are legal (can_collapse refuses new triangles
+      // below aspect_min, so a legal one removes a face below the aspect floor), the one whose
+      // faces around the removed vertex end up with the largest smallest angle. It must beat the
+      // angle there now by the minimum gain, or, for a face below the aspect floor, not fall
+      // below min(that angle, collapse_below_deg). Ties: the first in halfedge order.
+      HalfedgeId best = Mesh::null_halfedge(), h = m.halfedge(f);
+      double best_after = -std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k, h = m.next(h))
+        for (HalfedgeId g : {h, m.opposite(h)}) {
+          const double after = collapse_min_angle(ops, g);
+          if (!(after > best_after)) continue;
+          double before = -1;
+          for (HalfedgeId r : CGAL::halfedges_around_target(m.source(g), m))
+            if (!m.is_border(r)) before = std::max(before, face_max_cosine(cm, m.face(r)));
+          const double now = std::acos(before);
+          if (aspect_bad ? after >= std::min(now, below) : after - now > p.smooth_min_gain_deg * kDegree) {
+            best = g;
+            best_after = after;
+          }
+        }
+      if (best == Mesh::null_halfedge()) continue;
+      const CollapseResult r = ops.collapse(best);
+      if (r.status != OpStatus::Done) continue;
+      ++collapsed;
+      std::vector<FaceId> around;
+      for (HalfedgeId q : CGAL::halfedges_around_target(r.survivor, m))
+        if (!m.is_border(q)) around.push_back(m.face(q));
+      st.flips += flip(ops, around, st.flip_caps);
+    }
+    st.worst_collapses += collapsed;
+    if (collapsed == 0) break;
   }
 }
 

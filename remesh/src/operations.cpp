@@ -360,22 +360,28 @@ constexpr double kCosineMargin = 1e-13;  // numerical tie tolerance, not a metho
 // Largest distance of the sample points of one star surface (its centre, the midpoints of its
 // spokes, its triangles' centroids) to the nearest triangle of another: `centre` with the ring
 // `ring` (triangles (centre, ring[k], ring[k+1]), `closed` when the ring wraps) against
-// `other_centre` with the same ring.
+// `other_centre` with the same ring. Stops at the first sample farther than stop_above. A
+// sample's nearest-triangle search stops once it is within the largest distance so far (it can
+// no longer raise the maximum), so the result is exact.
 double one_sided_deviation(const Eigen::Vector3d& centre, const Eigen::Vector3d& other_centre,
-                           const std::vector<Eigen::Vector3d>& ring, bool closed) {
+                           const std::vector<Eigen::Vector3d>& ring, bool closed, double stop_above) {
   const std::size_t n = ring.size(), tris = closed ? n : n - 1;
-  const auto distance = [&](const Eigen::Vector3d& p) {
+  double worst = 0;
+  const auto sample = [&](const Eigen::Vector3d& p) {
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < tris; ++k) {
+    for (std::size_t k = 0; k < tris && best > worst; ++k) {
       const Eigen::Vector3d &a = other_centre, &b = ring[k], &c = ring[(k + 1) % n];
       const Eigen::Vector3d w = core::closest_point_triangle(p, a, b, c);
       best = std::min(best, (p - (w[0] * a + w[1] * b + w[2] * c)).norm());
     }
-    return best;
+    worst = std::max(worst, best);
+    return worst > stop_above;
   };
-  double worst = distance(centre);
-  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, distance(0.5 * (centre + ring[k])));
-  for (std::size_t k = 0; k < tris; ++k) worst = std::max(worst, distance((centre + ring[k] + ring[(k + 1) % n]) / 3));
+  if (sample(centre)) return worst;
+  for (std::size_t k = 0; k < n; ++k)
+    if (sample(0.5 * (centre + ring[k]))) return worst;
+  for (std::size_t k = 0; k < tris; ++k)
+    if (sample((centre + ring[k] + ring[(k + 1) % n]) / 3)) return worst;
   return worst;
 }
 
@@ -392,7 +398,7 @@ double MeshOperations::star_mean_edge(VertexId v) const {
   return n > 0 ? sum / n : 0.0;
 }
 
-double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector3d& x_new) const {
+double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector3d& x_new, double stop_above) const {
   const Mesh& m = mesh_.mesh();
   // The ring around v: face(h_k) of the k-th halfedge h_k ending at v is the triangle
   // (ring[k], v, ring[k+1]). A boundary vertex's m.halfedge(v) is its border halfedge (the
@@ -407,7 +413,8 @@ double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector3d& x
   if (ring.size() < 2) return 0;
   if (!closed) std::rotate(ring.begin(), ring.begin() + 1, ring.end());
   const Eigen::Vector3d x_old = ev(mesh_.x(v));
-  return std::max(one_sided_deviation(x_new, x_old, ring, closed), one_sided_deviation(x_old, x_new, ring, closed));
+  const double d = one_sided_deviation(x_new, x_old, ring, closed, stop_above);
+  return d > stop_above ? d : std::max(d, one_sided_deviation(x_old, x_new, ring, closed, stop_above));
 }
 
 OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) {
@@ -493,7 +500,8 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
     x0 += w[k] * ev(mesh_.x0(vs[k]));
     vel += w[k] * ev(mesh_.velocity(vs[k]));
   }
-  if (star_world_deviation(v, x) > params_.improve.max_world_deviation * star_mean_edge(v)) return OpStatus::WorldDeviation;
+  const double deviation_max = params_.improve.max_world_deviation * star_mean_edge(v);
+  if (star_world_deviation(v, x, deviation_max) > deviation_max) return OpStatus::WorldDeviation;
   mesh_.u(v) = unew;
   mesh_.x(v) = Point3(x.x(), x.y(), x.z());
   mesh_.x0(v) = Point3(x0.x(), x0.y(), x0.z());

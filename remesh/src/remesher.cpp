@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <tuple>
 #include <vector>
 
@@ -131,7 +132,7 @@ std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
 }
 
 RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer,
-                       const FaceEstimate& estimate, bool improve) {
+                       const FaceEstimate& estimate, std::optional<double> smooth_below_deg) {
   check_face_budget(estimate, params.max_faces);  // before anything is allocated
   MeshOperations ops(cm, params, std::move(transfer));
   Mesh& m = cm.mesh();
@@ -225,13 +226,24 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
     st.collapse_converged = st.collapses_left == 0;
   }
   // Quality passes (remesher.hpp): smoothing of the worst elements, then quality swaps.
-  if (improve) {
+  if (smooth_below_deg) {
     const auto t0 = std::chrono::steady_clock::now();
     ImproveStats is;
-    smooth_vertices(ops, params.improve, &flip_edges, is);
+    smooth_vertices(ops, params.improve, *smooth_below_deg, &flip_edges, is);
+    split_forced_corners(ops, params.improve, *smooth_below_deg, &flip_edges, is);
+    {
+      // Worst-element collapses keep every edge <= 1 but not 1 - α (improve.hpp).
+      RemeshParams tight = params;
+      tight.collapse_hysteresis = 0;
+      MeshOperations collapse_ops(cm, tight, ops.transfer());
+      collapse_ops.guard_flip_sizes(true);
+      collapse_worst(collapse_ops, params.improve, &flip_edges, is);
+    }
     quality_swaps(ops, params.improve, is);
     st.relocations = is.relocations;
     st.quality_swaps = is.quality_swaps;
+    st.corner_splits = is.corner_splits;
+    st.worst_collapses = is.worst_collapses;
     st.flips += is.flips;
     st.flip_caps += is.flip_caps;
     st.relocation_world_max = is.world_displacement_max;
@@ -262,7 +274,9 @@ RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const Sizing
   compute_sizing(cm, params.sizing, ctx, &sizing);  // METHOD.md §3 step 1
   AttributeTransfer t;
   t.conserve_momentum = params.conserve_momentum;
-  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm), params.improve.dynamic);  // from the face tensors
+  // The face estimate from the face tensors; the quality passes with the dynamic threshold.
+  const std::optional<double> below = params.improve.dynamic ? std::optional<double>(params.improve.dynamic_below_deg) : std::nullopt;
+  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm), below);
   st.sizing = sizing;
   return st;
 }
@@ -273,7 +287,7 @@ RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const
   AttributeTransfer t;
   t.metric = metric;
   t.conserve_momentum = params.conserve_momentum;
-  return run_remesh(cm, params, t, estimate, true);
+  return run_remesh(cm, params, t, estimate, params.improve.smooth_below_deg);
 }
 
 }  // namespace loom::remesh

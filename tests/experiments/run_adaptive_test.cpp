@@ -155,7 +155,7 @@ TEST(RunAdaptive, RunsAreReproducible) {
   auto ta = telemetry(dir + "/a"), tb = telemetry(dir + "/b");
   ASSERT_EQ(ta.size(), tb.size());
   for (std::size_t i = 0; i < ta.size(); ++i) {
-    for (auto* t : {&ta[i], &tb[i]}) t->erase("wall_s"), t->erase("phases"), t->erase("collision_seconds");
+    for (auto* t : {&ta[i], &tb[i]}) t->erase("wall_s"), t->erase("phases"), t->erase("collision_seconds"), t->erase("improve_s");
     EXPECT_EQ(ta[i], tb[i]) << "frame " << i;
   }
 }

@@ -73,14 +73,14 @@ TEST(StaticRemeshStudy, CasesVariantsOutputsAndBadSettings) {
   spec.ratios = {1, 5};
   spec.angles_deg = {0, 45};
   spec.variants = {{"improve", core::json::object()},
-                   {"plain", {{"improve.smooth_sweeps", 0}, {"improve.swap_sweeps", 0}}}};
+                   {"plain", {{"improve.smooth_sweeps", 0}, {"improve.swap_sweeps", 0}, {"improve.collapse_sweeps", 0}}}};
   const auto results = run_static_remesh_study(spec);
   ASSERT_EQ(results.size(), 8u);
   for (std::size_t i = 0; i < 4; ++i) {
     const auto &a = results[i], &b = results[i + 4];
     EXPECT_EQ(a.variant, "improve");
     EXPECT_EQ(b.variant, "plain");
-    EXPECT_EQ(a.faces, b.faces) << "the quality passes do not change the face count";
+    EXPECT_LE(a.faces, b.faces) << "the quality passes add no faces";
     EXPECT_EQ(b.relocations, 0);
     EXPECT_LE(a.edge_max, 1.0);
     EXPECT_EQ(a.metric_angles.size(), static_cast<std::size_t>(a.faces));

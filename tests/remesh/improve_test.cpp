@@ -61,6 +61,21 @@ ClothMesh unit_square() {
   return core::build_cloth_mesh(core::make_sheet(s));
 }
 
+// A curved sheet with an irregular anisotropic mesh, for dynamic remeshing by its own sizing field.
+ClothMesh curved_sheet() {
+  core::SheetSpec s;
+  s.nx = s.ny = 3;
+  ClothMesh m = core::build_cloth_mesh(core::make_sheet(s));
+  RemeshParams fine;
+  fine.improve.smooth_sweeps = fine.improve.swap_sweeps = fine.improve.collapse_sweeps = 0;
+  remesh_static(m, fine, anisotropic_metric(0.08, 0.03, 30));  // an irregular start
+  for (VertexId v : m.mesh().vertices()) {
+    const double x = m.u(v).x(), y = m.u(v).y();
+    m.x(v) = core::Point3(x, y, 0.1 * std::sin(3 * x) * std::cos(2 * y));
+  }
+  return m;
+}
+
 }  // namespace
 
 TEST(ImprovePasses, IdealPointOfAStarEquilateralInTheMetricIsItsCentre) {
@@ -134,7 +149,7 @@ TEST(ImprovePasses, RelocationNeverLowersAStarBelowTheAspectFloor) {
   std::mt19937_64 rng(seed);
   ClothMesh m = unit_square();
   RemeshParams p;
-  p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
+  p.improve.smooth_sweeps = p.improve.swap_sweeps = p.improve.collapse_sweeps = 0;
   remesh_static(m, p, anisotropic_metric(0.1, 0.025, 30));  // 4:1, inside aspect_min 0.2
   const core::InvariantReference ref = core::make_reference(m);
   MeshOperations ops(m, p);
@@ -178,8 +193,9 @@ TEST(ImprovePasses, RelocationNeverLowersAStarBelowTheAspectFloor) {
 }
 
 TEST(ImprovePasses, RandomFieldsKeepFacesInvariantsAndEdgeBoundAndRaiseTheAngles) {
-  // Random constant metrics (ratios 1-10, any angle): the quality passes change no face count
-  // (they only move vertices and flip edges), keep the invariants and every edge <= 1, never
+  // Random constant metrics (ratios 1-10, any angle): the quality passes add no faces (corner
+  // splits add two each, worst-element collapses remove some: the issue asks for no more faces
+  // than the plain remesher), keep the invariants and every edge <= 1, never
   // lower the smallest metric angle or the 5th percentile, bring the 5th percentile to 35° and
   // raise it by 2° where the plain remesher is below 33° (ratios over 4).
   const std::uint64_t seed = test::test_seed(16003);
@@ -193,14 +209,14 @@ TEST(ImprovePasses, RandomFieldsKeepFacesInvariantsAndEdgeBoundAndRaiseTheAngles
     ClothMesh plain = unit_square(), improved = unit_square();
     const core::InvariantReference ref = core::make_reference(improved);
     RemeshParams p;
-    p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
+    p.improve.smooth_sweeps = p.improve.swap_sweeps = p.improve.collapse_sweeps = 0;
     remesh_static(plain, p, metric);
     p.improve = ImproveParams{};
     const RemeshStats st = remesh_static(improved, p, metric);
     const auto rep = core::check_invariants(improved, &ref);
     ASSERT_TRUE(rep.ok()) << what << ": " << core::format_violations(rep.violations);
     const QualityReport q0 = measure_quality(plain), q1 = measure_quality(improved);
-    EXPECT_EQ(q1.triangles, q0.triangles) << what;
+    EXPECT_LE(q1.triangles, q0.triangles) << what;
     EXPECT_LE(q1.edge_size.max, 1.0) << what;
     EXPECT_GE(q1.metric.min_angle_deg.min, q0.metric.min_angle_deg.min - 1e-9) << what;
     EXPECT_GE(q1.metric.min_angle_deg.p5, q0.metric.min_angle_deg.p5 - 1e-9) << what;
@@ -261,31 +277,21 @@ TEST(ImprovePasses, RelocationRefusesToMoveTheWorldSurfaceBeyondTheBound) {
 }
 
 TEST(ImprovePasses, DynamicRemeshingRunsThePassesOnlyWhenAskedTo) {
-  // A curved sheet remeshed by its own sizing field: remesh() runs the quality passes only with
-  // improve.dynamic; then they relocate, keep the invariants and the edge bound, and report the
-  // world displacement they caused.
-  const auto curved = [] {
-    core::SheetSpec s;
-    s.nx = s.ny = 3;
-    ClothMesh m = core::build_cloth_mesh(core::make_sheet(s));
-    RemeshParams fine;
-    fine.improve.smooth_sweeps = fine.improve.swap_sweeps = 0;
-    remesh_static(m, fine, anisotropic_metric(0.08, 0.03, 30));  // an irregular start
-    for (VertexId v : m.mesh().vertices()) {
-      const double x = m.u(v).x(), y = m.u(v).y();
-      m.x(v) = core::Point3(x, y, 0.1 * std::sin(3 * x) * std::cos(2 * y));
-    }
-    return m;
-  };
+  // A curved sheet remeshed by its own sizing field: remesh() runs the quality passes with
+  // improve.dynamic and not without (the default); they relocate, keep the invariants and the
+  // edge bound, and report the world displacement they caused.
   RemeshParams p;
   p.sizing.size_min = 0.03;
-  ClothMesh a = curved(), b = curved();
+  ClothMesh a = curved_sheet(), b = curved_sheet();
   const core::InvariantReference ref = core::make_reference(b);
+  p.improve.dynamic = false;
   const RemeshStats off = loom::remesh::remesh(a, p);
   EXPECT_EQ(off.relocations, 0);
   EXPECT_EQ(off.quality_swaps, 0);
+  EXPECT_EQ(off.corner_splits, 0);
   EXPECT_EQ(off.improve_seconds, 0.0);
   p.improve.dynamic = true;
+  EXPECT_EQ(RemeshParams{}.improve.dynamic, false);
   const RemeshStats on = loom::remesh::remesh(b, p);
   EXPECT_GT(on.relocations, 10);
   EXPECT_GT(on.relocation_world_max, 0.0);
@@ -294,4 +300,275 @@ TEST(ImprovePasses, DynamicRemeshingRunsThePassesOnlyWhenAskedTo) {
   EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
   EXPECT_LE(measure_quality(b).edge_size.max, 1.0);
   EXPECT_GT(measure_quality(b).metric.min_angle_deg.p5, measure_quality(a).metric.min_angle_deg.p5);
+}
+
+TEST(ImprovePasses, DynamicRemeshingSmoothsBelowDynamicBelowDegOnly) {
+  // remesh() takes its smoothing threshold from dynamic_below_deg, not smooth_below_deg: with
+  // the dynamic one at 0 only stars below the aspect floor can move, whatever the static one
+  // says; with it at 40 the same sheet moves many more vertices.
+  const auto relocations = [](double static_deg, double dynamic_deg) {
+    RemeshParams p;
+    p.sizing.size_min = 0.03;
+    p.improve.dynamic = true;
+    p.improve.smooth_below_deg = static_deg;
+    p.improve.dynamic_below_deg = dynamic_deg;
+    ClothMesh m = curved_sheet();
+    return loom::remesh::remesh(m, p).relocations;
+  };
+  const long none = relocations(0, 0);
+  EXPECT_EQ(relocations(60, 0), none) << "smooth_below_deg does not act in dynamic remeshing";
+  EXPECT_GT(relocations(0, 40), none + 10);
+  EXPECT_EQ(relocations(0, 40), relocations(60, 40));
+}
+
+namespace {
+
+const auto no_flips = [](MeshOperations&, std::vector<core::FaceId>, long&) { return 0L; };
+
+// The corner triangle's smallest angle but the corner's own (deg), for a forced corner v.
+double corner_angle(const ClothMesh& m, VertexId v) {
+  const core::Mesh& mesh = m.mesh();
+  for (core::HalfedgeId g : CGAL::halfedges_around_target(v, mesh))
+    if (!mesh.is_border(g)) {
+      const VertexId a = mesh.target(mesh.next(g)), b = mesh.source(g);
+      const auto u = [&](VertexId w) { return Eigen::Vector2d(m.u(w).x(), m.u(w).y()); };
+      const auto M = (m.sizing(v) + m.sizing(a) + m.sizing(b)) / 3;
+      return std::acos(metric_max_cosine(u(v), u(a), u(b), M, {true, false, false})) * 180 / M_PI;
+    }
+  return 180.0;
+}
+
+// Two triangles: a corner c = (0, 0) with a = (0.25, 0), b = (0, 0.25), and the far apex Y on
+// the diagonal, where (a, Y, b) is equilateral in `metric` (3:1 at 45°).
+ClothMesh corner_pair(const MetricField& metric) {
+  const Eigen::Matrix2d M = metric({0, 0});
+  const Eigen::Vector2d a(0.25, 0), b(0, 0.25), diagonal(1, 1);
+  const double ab = std::sqrt((a - b).dot(M * (a - b)));
+  double lo = 0.13, hi = 2;  // Y = t (1, 1) with |a - Y|_M = |a - b|_M, by bisection
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.5 * (lo + hi);
+    const Eigen::Vector2d d = t * diagonal - a;
+    (std::sqrt(d.dot(M * d)) < ab ? lo : hi) = t;
+  }
+  core::TriangleSoup s;
+  s.u = {{0, 0}, a, b, lo * diagonal};
+  for (const auto& u : s.u) s.x.emplace_back(u.x(), u.y(), 0);
+  s.tris = {{0, 1, 2}, {1, 3, 2}};
+  ClothMesh m = core::build_cloth_mesh(s);
+  apply_metric(m, metric);
+  return m;
+}
+
+}  // namespace
+
+TEST(ImprovePasses, CornerSplitsGiveASmallAngledCornerTriangleASecondTriangle) {
+  // Two triangles: a corner c = (0, 0) with a = (0.25, 0), b = (0, 0.25), and the far apex Y on
+  // the diagonal, where (a, Y, b) is equilateral in a 3:1 metric at 45°. The corner measures
+  // about 143° in that metric (cos = (1 - 9) / (1 + 9)), so its triangle's other angles are
+  // 18.4°, and no move of a or b along the boundary helps. Splitting a-b and smoothing the new
+  // vertex toward Y lifts them: the split is kept, and the smallest angle rises by far.
+  const MetricField metric = anisotropic_metric(1.2, 0.4, 45);
+  ClothMesh m = corner_pair(metric);
+  const core::InvariantReference ref = core::make_reference(m);
+  const VertexId c(0);
+  ASSERT_TRUE(forced_corner(m.mesh(), c));
+  EXPECT_NEAR(corner_angle(m, c), 18.43, 0.01);
+  RemeshParams p;
+  MeshOperations ops(m, p, AttributeTransfer{metric});
+  ops.guard_flip_sizes(true);
+  ImproveStats st;
+  split_forced_corners(ops, p.improve, p.improve.smooth_below_deg, no_flips, st);
+  EXPECT_EQ(st.corner_splits, 1);
+  EXPECT_GT(st.relocations, 0) << "the new vertex was smoothed";
+  EXPECT_EQ(m.mesh().number_of_faces(), 4u);
+  EXPECT_FALSE(forced_corner(m.mesh(), c)) << "the corner has two triangles";
+  const auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+  EXPECT_LE(measure_quality(m).edge_size.max, 1.0);
+  const double worst = measure_quality(m).metric_min_angle_unforced_deg;
+  std::cout << "smallest unforced metric angle 18.4° -> " << worst << "°\n";
+  EXPECT_GT(worst, 25.0);
+}
+
+TEST(ImprovePasses, CornerSplitsThatSmoothingCannotImproveAreNotKept) {
+  // A 4 x 4 sheet (every edge <= 1 in the metric) under a 3:1 metric at 135°: two one-triangle
+  // corners measure about 143°, their triangles' other angles 18.4°. Here the far apex is the
+  // mirror image of the corner, the split vertex sits at the best place already, and nothing
+  // improves: the splits are tried and dropped, the mesh is unchanged. At 45° the one-triangle
+  // corners measure 37° and nothing is tried.
+  for (const double deg : {45.0, 135.0}) {
+    core::SheetSpec spec;
+    spec.nx = spec.ny = 4;
+    spec.pattern = core::DiagonalPattern::Uniform;
+    ClothMesh m = core::build_cloth_mesh(core::make_sheet(spec));
+    const MetricField metric = anisotropic_metric(1.2, 0.4, deg);
+    apply_metric(m, metric);
+    RemeshParams p;
+    int small = 0;
+    for (VertexId v : m.mesh().vertices())
+      small += forced_corner(m.mesh(), v) && corner_angle(m, v) < p.improve.corner_split_below_deg;
+    EXPECT_EQ(small, deg == 45.0 ? 0 : 2) << deg << "°";
+    const ClothMesh before = m;
+    MeshOperations ops(m, p, AttributeTransfer{metric});
+    ops.guard_flip_sizes(true);
+    ImproveStats st;
+    split_forced_corners(ops, p.improve, p.improve.smooth_below_deg, no_flips, st);
+    EXPECT_EQ(st.corner_splits, 0) << deg << "°";
+    EXPECT_EQ(st.relocations, 0) << deg << "°";
+    ASSERT_EQ(m.mesh().number_of_vertices(), before.mesh().number_of_vertices());
+    for (VertexId v : m.mesh().vertices()) EXPECT_EQ(m.u(v), before.u(v)) << "vertex " << v.idx();
+  }
+}
+
+TEST(ImprovePasses, CornerSplitsOffAtZeroOrWithoutSmoothing) {
+  // The two-triangle corner that a split fixes (above), with corner_split_below_deg 0 or
+  // smooth_sweeps 0: nothing is split.
+  const MetricField metric = anisotropic_metric(1.2, 0.4, 45);
+  for (int variant = 0; variant < 2; ++variant) {
+    ClothMesh m = corner_pair(metric);
+    RemeshParams p;
+    if (variant == 0)
+      p.improve.corner_split_below_deg = 0;
+    else
+      p.improve.smooth_sweeps = 0;
+    MeshOperations ops(m, p, AttributeTransfer{metric});
+    ops.guard_flip_sizes(true);
+    ImproveStats st;
+    split_forced_corners(ops, p.improve, p.improve.smooth_below_deg, no_flips, st);
+    EXPECT_EQ(st.corner_splits, 0) << "variant " << variant;
+    EXPECT_EQ(m.mesh().number_of_faces(), 2u) << "variant " << variant;
+  }
+}
+
+namespace {
+
+// A jittered uniform sheet (seeded) under a constant metric: irregular, every edge <= 1.
+ClothMesh jittered_sheet(std::mt19937_64& rng, int n, double jitter, const MetricField& metric) {
+  core::SheetSpec spec;
+  spec.nx = spec.ny = n;
+  spec.pattern = core::DiagonalPattern::Uniform;
+  ClothMesh m = core::build_cloth_mesh(core::make_sheet(spec));
+  std::uniform_real_distribution<double> d(-jitter / n, jitter / n);
+  for (VertexId v : m.mesh().vertices())
+    if (!m.mesh().is_border(m.mesh().halfedge(v))) {
+      const double x = m.u(v).x() + d(rng), y = m.u(v).y() + d(rng);
+      m.u(v) = core::Point2(x, y);
+      m.x(v) = core::Point3(x, y, 0);
+    }
+  apply_metric(m, metric);
+  return m;
+}
+
+double min_angle_deg(const ClothMesh& m) {
+  double worst = 180;
+  for (core::FaceId f : m.mesh().faces()) {
+    const auto vs = m.face_vertices(f);
+    const auto u = [&](VertexId w) { return Eigen::Vector2d(m.u(w).x(), m.u(w).y()); };
+    const auto M = (m.sizing(vs[0]) + m.sizing(vs[1]) + m.sizing(vs[2])) / 3;
+    worst = std::min(worst, metric_min_angle(u(vs[0]), u(vs[1]), u(vs[2]), M) * 180 / M_PI);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(ImprovePasses, CollapseMinAngleIsTheSmallestAngleAroundTheSurvivorAfterTheCollapse) {
+  const std::uint64_t seed = test::test_seed(16002);
+  std::cout << "seed " << seed << " (LOOM_SEED)\n";
+  std::mt19937_64 rng(seed);
+  ClothMesh m = jittered_sheet(rng, 6, 0.3, anisotropic_metric(0.8, 0.4, 30));
+  RemeshParams p;
+  p.collapse_hysteresis = 0;
+  int checked = 0, refused = 0;
+  for (core::HalfedgeId h : m.mesh().halfedges()) {
+    MeshOperations ops(m, p);
+    const double predicted = collapse_min_angle(ops, h);
+    if (ops.can_collapse(h) != OpStatus::Done) {
+      EXPECT_EQ(predicted, -std::numeric_limits<double>::infinity());
+      ++refused;
+      continue;
+    }
+    ClothMesh c = m;  // same indices
+    MeshOperations cops(c, p);
+    const CollapseResult r = cops.collapse(h);
+    ASSERT_EQ(r.status, OpStatus::Done);
+    // The faces that had the removed vertex, but the two on the edge (same indices in c).
+    std::vector<core::FaceId> changed;
+    for (core::HalfedgeId g : CGAL::halfedges_around_target(m.mesh().source(h), m.mesh()))
+      if (!m.mesh().is_border(g) && m.mesh().face(g) != m.mesh().face(h) &&
+          m.mesh().face(g) != m.mesh().face(m.mesh().opposite(h)))
+        changed.push_back(m.mesh().face(g));
+    double worst = -1;
+    for (core::FaceId f : changed) {
+      ASSERT_FALSE(c.mesh().is_removed(f));
+      const auto vs = c.face_vertices(f);
+      const auto u = [&](VertexId w) { return Eigen::Vector2d(c.u(w).x(), c.u(w).y()); };
+      const auto M = (c.sizing(vs[0]) + c.sizing(vs[1]) + c.sizing(vs[2])) / 3;
+      // Forced corners as before the collapse (collapse_min_angle's definition).
+      const std::array<bool, 3> skip = {forced_corner(m.mesh(), vs[0]), forced_corner(m.mesh(), vs[1]),
+                                        forced_corner(m.mesh(), vs[2])};
+      worst = std::max(worst, metric_max_cosine(u(vs[0]), u(vs[1]), u(vs[2]), M, skip));
+    }
+    EXPECT_NEAR(predicted, std::acos(worst), 1e-12) << "halfedge " << h.idx();
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_GT(refused, 0);
+}
+
+TEST(ImprovePasses, WorstCollapsesRemoveSliversAndKeepTheEdgeBound) {
+  // Interior vertices pushed most of the way toward a neighbour leave slivers far below
+  // collapse_below_deg; the worst-element collapses remove them, keep the invariants and every
+  // edge <= 1, and raise the smallest angle. With collapse_below_deg 0 nothing changes.
+  const std::uint64_t seed = test::test_seed(16003);
+  std::cout << "seed " << seed << " (LOOM_SEED)\n";
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < 5; ++trial) {
+    const MetricField metric = anisotropic_metric(0.5, 0.5, 0);
+    ClothMesh m = jittered_sheet(rng, 6, 0.1, metric);
+    core::Mesh& mesh = m.mesh();
+    std::vector<VertexId> interior;
+    for (VertexId v : mesh.vertices())
+      if (!mesh.is_border(mesh.halfedge(v))) interior.push_back(v);
+    std::uniform_int_distribution<std::size_t> pick(0, interior.size() - 1);
+    for (int moved = 0, attempts = 0; moved < 2 && attempts < 100; ++attempts) {
+      const VertexId v = interior[pick(rng)];
+      const VertexId w = mesh.source(mesh.halfedge(v));
+      const core::Point2 u_old = m.u(v);
+      const Eigen::Vector2d uv(u_old.x(), u_old.y()), uw(m.u(w).x(), m.u(w).y());
+      const Eigen::Vector2d to = uv + 0.85 * (uw - uv);
+      m.u(v) = core::Point2(to.x(), to.y());
+      if (!core::check_invariants(m).ok()) {  // the star would fold: another vertex
+        m.u(v) = u_old;
+        continue;
+      }
+      m.x(v) = core::Point3(to.x(), to.y(), 0);
+      ++moved;
+    }
+    ASSERT_TRUE(core::check_invariants(m).ok()) << "trial " << trial << ": the start is valid";
+    ASSERT_LE(measure_quality(m).edge_size.max, 1.0) << "trial " << trial << ": the start keeps the bound";
+    const double before = min_angle_deg(m);
+    ASSERT_LT(before, 15.0) << "trial " << trial;
+    RemeshParams p;
+    p.collapse_hysteresis = 0;
+    ClothMesh off = m;
+    {
+      RemeshParams q = p;
+      q.improve.collapse_below_deg = 0;
+      MeshOperations ops(off, q, AttributeTransfer{metric});
+      ImproveStats st;
+      collapse_worst(ops, q.improve, [](MeshOperations&, std::vector<core::FaceId>, long&) { return 0L; }, st);
+      EXPECT_EQ(st.worst_collapses, 0);
+      EXPECT_EQ(off.mesh().number_of_faces(), m.mesh().number_of_faces());
+    }
+    const core::InvariantReference ref = core::make_reference(m);
+    MeshOperations ops(m, p, AttributeTransfer{metric});
+    ImproveStats st;
+    collapse_worst(ops, p.improve, [](MeshOperations&, std::vector<core::FaceId>, long&) { return 0L; }, st);
+    EXPECT_GE(st.worst_collapses, 1) << "trial " << trial;
+    const auto rep = core::check_invariants(m, &ref);
+    EXPECT_TRUE(rep.ok()) << "trial " << trial << ": " << core::format_violations(rep.violations);
+    EXPECT_LE(measure_quality(m).edge_size.max, 1.0) << "trial " << trial;
+    EXPECT_GT(min_angle_deg(m), before + 5) << "trial " << trial;
+  }
 }

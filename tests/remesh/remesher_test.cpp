@@ -82,7 +82,7 @@ TEST_P(StaticRemesh, MeetsTheQualityTargets) {
   EXPECT_LE(static_cast<double>(st2.operations()), 0.02 * static_cast<double>(q.edges));
   EXPECT_LE(static_cast<double>(st2.relocations), 0.03 * static_cast<double>(q.vertices));
   RemeshParams plain;
-  plain.improve.smooth_sweeps = plain.improve.swap_sweeps = 0;
+  plain.improve.smooth_sweeps = plain.improve.swap_sweeps = plain.improve.collapse_sweeps = 0;
   ClothMesh p1 = unit_square();
   remesh_static(p1, plain, metric);
   ClothMesh p2 = p1;
@@ -180,7 +180,7 @@ TEST(RemesherPostcondition, EveryEdgeAtMostOneForStaticFields) {
         ClothMesh m = unit_square(n);
         auto ref = core::make_reference(m);
         RemeshParams p;
-        if (!improve) p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
+        if (!improve) p.improve.smooth_sweeps = p.improve.swap_sweeps = p.improve.collapse_sweeps = 0;
         const std::string what = std::string(spec) + " from " + std::to_string(n) + "x" + std::to_string(n) +
                                  (improve ? " with quality passes" : " plain");
         RemeshStats st;
@@ -345,7 +345,7 @@ TEST(Remesher, QualityPassesRaiseTheWorstMetricAnglesAndKeepTheTargets) {
     ClothMesh plain = unit_square(), relaxed = unit_square();
     auto ref = core::make_reference(relaxed);
     RemeshParams p;
-    p.improve.smooth_sweeps = p.improve.swap_sweeps = 0;
+    p.improve.smooth_sweeps = p.improve.swap_sweeps = p.improve.collapse_sweeps = 0;
     remesh_static(plain, p, metric);
     p.improve = ImproveParams{};
     RemeshStats st = remesh_static(relaxed, p, metric);

@@ -35,7 +35,7 @@ std::vector<std::string> telemetry_untimed(const std::string& run_dir) {
   std::ifstream in(run_dir + "/telemetry.jsonl");
   for (std::string line; std::getline(in, line);) {
     nlohmann::json j = nlohmann::json::parse(line);
-    for (const char* timing : {"wall_s", "phases", "collision_seconds"}) j.erase(timing);
+    for (const char* timing : {"wall_s", "phases", "collision_seconds", "improve_s"}) j.erase(timing);
     out.push_back(j.dump());
   }
   return out;

@@ -149,8 +149,9 @@ const std::vector<Command>& commands() {
        "remesh statically to an analytic size field (SPEC: h | hx,hy,deg | graded:h0,h1[,x0,x1])", cmd_remesh,
        "  --size SPEC   h, hx,hy,deg or graded:h0,h1[,x0,x1] (sizes in m)\n"
        "  -o FILE       the remeshed OBJ to write\n"
-       "  --no-improve  no quality passes (smoothing and quality swaps; remesh.improve)\n"
-       "  --smooth-sweeps N  smoothing sweeps (default 3; 0 off)\n"
+       "  --no-improve  no quality passes (smoothing, corner splits, worst-element collapses, quality swaps;\n"
+       "                remesh.improve)\n"
+       "  --smooth-sweeps N  smoothing sweeps (default 8; 0 off, and with it the corner splits)\n"
        "  --swap-sweeps N    quality-swap sweeps (default 2; 0 off)\n"
        "  --json        print the statistics as JSON\n"},
       {"quality", "loom quality MESH.obj [--size SPEC] [--json]",

@@ -58,6 +58,7 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
   // The quality passes (remesh.improve): on by default; --no-improve is the plain remesher.
   params.improve.smooth_sweeps = sweeps_option(args, "smooth-sweeps", args.has("no-improve") ? 0 : params.improve.smooth_sweeps);
   params.improve.swap_sweeps = sweeps_option(args, "swap-sweeps", args.has("no-improve") ? 0 : params.improve.swap_sweeps);
+  if (args.has("no-improve")) params.improve.collapse_sweeps = 0;
   core::ClothMesh mesh = core::read_obj(args.positional()[0]);
   const core::InvariantReference ref = core::make_reference(mesh);
   // Refused before anything is split when the estimate exceeds --max-faces (RemeshError).
@@ -69,7 +70,7 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
   }
   core::write_obj(mesh, args.get("o"));
   core::json j = {{"splits", st.splits}, {"split_redirects", st.split_redirects}, {"flips", st.flips}, {"collapses", st.collapses},
-                  {"relocations", st.relocations}, {"quality_swaps", st.quality_swaps}, {"improve_seconds", st.improve_seconds},
+                  {"relocations", st.relocations}, {"quality_swaps", st.quality_swaps}, {"corner_splits", st.corner_splits}, {"worst_collapses", st.worst_collapses}, {"improve_seconds", st.improve_seconds},
                   {"estimated_faces", st.estimated_faces}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
                   {"flip_caps", st.flip_caps}, {"collapses_left", st.collapses_left},
                   {"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"output", args.get("o")}};

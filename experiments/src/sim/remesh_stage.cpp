@@ -92,6 +92,8 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   counts[2] += st.collapses;
   improve_.relocations += st.relocations;
   improve_.swaps += st.quality_swaps;
+  improve_.corner_splits += st.corner_splits;
+  improve_.worst_collapses += st.worst_collapses;
   improve_.seconds += st.improve_seconds;
   improve_.world_max = std::max(improve_.world_max, st.relocation_world_max);
   bound_hits_ += st.flip_caps + (st.collapses_left > 0);
@@ -202,6 +204,8 @@ void RemeshStage::frame(Simulation& sim, double t) {
   // largest world displacement a relocation caused this frame.
   extra["relocations"] = improve_.relocations;
   extra["quality_swaps"] = improve_.swaps;
+  extra["corner_splits"] = improve_.corner_splits;
+  extra["worst_collapses"] = improve_.worst_collapses;
   extra["improve_s"] = improve_.seconds;
   extra["relocation_world_max"] = improve_.world_max;
 }

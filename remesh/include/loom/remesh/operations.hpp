@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 // The operations layer (METHOD.md §3): split, flip and collapse on a core::ClothMesh. Every
 // operation goes through MeshOperations, which decides legality with CGAL's exact orientation
 // predicate on material coordinates, returns a status when it refuses (never throws for that)
@@ -115,8 +116,11 @@ class MeshOperations {
   OpStatus relocate(core::VertexId v, const Eigen::Vector2d& u);
 
   // The relocation's world-deviation bound (WorldDeviation above): the distance between the
-  // star of v and the same star with v at x_new, and the star's mean world edge length.
-  double star_world_deviation(core::VertexId v, const Eigen::Vector3d& x_new) const;
+  // star of v and the same star with v at x_new, and the star's mean world edge length. With
+  // stop_above, the search stops at the first sample farther than it and returns that sample's
+  // distance (some value > stop_above), so only the comparison with stop_above is exact.
+  double star_world_deviation(core::VertexId v, const Eigen::Vector3d& x_new,
+                              double stop_above = std::numeric_limits<double>::infinity()) const;
   double star_mean_edge(core::VertexId v) const;
 
  private:

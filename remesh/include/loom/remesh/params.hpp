@@ -33,17 +33,40 @@ struct SizingParams {
 
 // Quality improvement after the collapse loop (issue 16; remesher.hpp, "Quality passes").
 struct ImproveParams {
-  // Run the passes in dynamic remeshing (every frame of a simulation) too. Static remeshing
-  // (loom remesh, remesh_static) always runs them. Off by default, measured over the shipped
-  // scenes (docs/STUDIES.md, remesh_quality): they take 6-19% of the wall time, lift remeshing
-  // past 10% of the frame, and bring self-impacts to the sweep scenes (154 in sphere_sweep, 738
-  // in box_sweep, against 0); a research option in simulations until both are fixed.
+  // Run the passes in dynamic remeshing (every frame of a simulation) too, with the smoothing
+  // threshold dynamic_below_deg. Static remeshing (loom remesh, remesh_static) always runs them.
+  // Off by default: with them every shipped scene meets issue 16's dynamic quality targets at
+  // 0.6-1.8% of the wall time (docs/STUDIES.md, remesh_quality), but contact scenes show larger
+  // stretch peaks (the 0.4 m sheet pushed by a sphere in RunAdaptive's test: 1.92 against 1.11;
+  // box_sweep 1.62 against 1.45), from a vertex dragged by the sphere, not yet explained.
   bool dynamic = false;
   // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
   // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.
   int smooth_sweeps = 8;
-  // A vertex is relocated when the smallest metric angle of its star is below this.
+  // A vertex is relocated when the smallest metric angle of its star is below this (static
+  // remeshing).
   double smooth_below_deg = 40.0;
+  // The same in dynamic remeshing (every frame of a simulation). Lower than smooth_below_deg:
+  // the sizing field changes a little every frame, so at 40° about one vertex in two moved in
+  // every frame of sphere_sweep (0.5 M relocations in 250 frames, 11% of the wall time); at 30°
+  // only the stars that are bad move (docs/STUDIES.md, remesh_quality).
+  double dynamic_below_deg = 30.0;
+  // Corner splits, after smoothing (then smoothing again around the new vertices): a forced corner (a boundary vertex of degree 2, whose one
+  // triangle's angle is the boundary's own) whose triangle has another metric angle below this
+  // gets its opposite (interior) edge split, so the corner is shared by two triangles and the new
+  // vertex can be smoothed. Under a sheared metric a material right angle can measure well over
+  // 90°, which leaves the triangle's two other angles small whatever its vertices' places on the
+  // boundary. A split that would halve the far apex's angle below the two faces' smallest is
+  // skipped. 0 turns it off (as does smooth_sweeps 0: the split alone changes no angle).
+  double corner_split_below_deg = 25.0;
+  // Worst-element collapses, after smoothing: a triangle whose smallest metric angle is still
+  // below this, or whose material aspect is below the aspect floor, is removed by the collapse of
+  // one of its edges (either way) that is legal with new edges at most 1 (no collapse
+  // hysteresis, so every edge stays <= 1) and that raises the smallest metric angle around the
+  // removed vertex (remesh/src/improve.hpp, collapse_worst). 0 turns it off.
+  double collapse_below_deg = 20.0;
+  // Sweeps of worst-element collapses (a collapse can leave a neighbour below the threshold).
+  int collapse_sweeps = 3;
   // Each move tries its target, then points 1/2, 1/4, ... of the way there (this many halvings).
   int smooth_backtracks = 6;
   // A relocation must raise its star's smallest metric angle by more than this (a star below
@@ -121,7 +144,15 @@ void visit(V& v, ImproveParams& p) {
   v.field("smooth_sweeps", p.smooth_sweeps, core::Range::at_least(0), "",
           "vertex-relocation sweeps over the worst elements after the collapse loop (0: off)");
   v.field("smooth_below_deg", p.smooth_below_deg, core::Range::closed(0, 60), "deg",
-          "relocate vertices whose star has a metric angle below this");
+          "relocate vertices whose star has a metric angle below this (static remeshing)");
+  v.field("dynamic_below_deg", p.dynamic_below_deg, core::Range::closed(0, 60), "deg",
+          "relocate vertices whose star has a metric angle below this (dynamic remeshing)");
+  v.field("corner_split_below_deg", p.corner_split_below_deg, core::Range::closed(0, 60), "deg",
+          "split the opposite edge of a degree-2 boundary corner whose triangle has another metric angle below this (0: off)");
+  v.field("collapse_below_deg", p.collapse_below_deg, core::Range::closed(0, 60), "deg",
+          "after smoothing, collapse an edge of a triangle whose metric angle is still below this when that raises the angles around it (0: off)");
+  v.field("collapse_sweeps", p.collapse_sweeps, core::Range::at_least(0), "",
+          "sweeps of worst-element collapses (0: off)");
   v.field("smooth_backtracks", p.smooth_backtracks, core::Range::at_least(0), "",
           "halvings of a refused move toward its target before giving up");
   v.field("smooth_min_gain_deg", p.smooth_min_gain_deg, core::Range::nonnegative(), "deg",

@@ -12,17 +12,20 @@
 // split first (where the tensors jump; without it the loop cannot converge there).
 //
 // Quality passes (RemeshParams::improve, remesh/src/improve.hpp), after the collapse loop (in
-// remesh_static always, in remesh() only with improve.dynamic):
-// smoothing sweeps relocate the vertices of the worst elements in the metric (each move keeps
-// every star triangle positive, every edge <= 1, and raises the star's smallest metric angle),
-// each sweep followed by Delaunay flips; then quality swaps flip edges whose two triangles'
+// remesh_static always, in remesh() only with improve.dynamic): smoothing sweeps
+// relocate the vertices of the worst elements in the metric (stars below smooth_below_deg
+// statically, dynamic_below_deg in remesh()); corner splits then give a degree-2 boundary corner
+// whose triangle still has a small metric angle a second triangle, smoothed in turn; worst-element
+// collapses remove triangles still below collapse_below_deg or the aspect floor. Each
+// relocation keeps every star triangle positive, every edge <= 1, and raises the star's
+// smallest metric angle; each sweep is followed by Delaunay flips. Then quality swaps flip edges whose two triangles'
 // smallest metric angle rises. A relocated vertex takes x, x0 and v interpolated in the old
 // star at its new material point, so the cloth's surface moves only by that interpolation.
 //
 // Postcondition: when remesh() or remesh_static() returns, EVERY edge has size <= 1 in the metric
 // (MeshOperations::edge_size, the mean of its endpoints' sizing tensors, as measure_quality
 // reports it). The split loop ends only when no edge is > 1 (else it throws); after it, no
-// operation creates one: a collapse keeps new edges <= 1 - α, a flip (size guard on from here,
+// operation creates one: a collapse keeps new edges <= 1 - α, a split halves one, a flip (size guard on from here,
 // MeshOperations::guard_flip_sizes) never replaces an edge <= 1 by one > 1, a relocation refuses
 // edges > 1, and vertex tensors do not change. The remesher checks this before it returns and
 // throws RemeshError if it does not hold (a bug).
@@ -45,6 +48,10 @@ struct RemeshStats {
   long collapses = 0;
   long relocations = 0;             // vertex moves of the smoothing pass (RemeshParams::improve)
   long quality_swaps = 0;           // flips of the final quality swap pass
+  long corner_splits = 0;           // splits of the quality passes at forced corners
+                                    // (ImproveParams::corner_split_below_deg), not in splits
+  long worst_collapses = 0;         // collapses of the quality passes (collapse_below_deg), not
+                                    // in collapses
   double improve_seconds = 0;       // wall time of smoothing and quality swaps
   double relocation_world_max = 0;  // largest world displacement of a relocated vertex (m)
   int split_rounds = 0;

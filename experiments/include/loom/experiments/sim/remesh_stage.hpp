@@ -57,10 +57,10 @@ class RemeshStage {
   // This frame's remesher loop bounds hit (flip loops stopped by flip_round_factor, collapse
   // loops by collapse_rounds_max with collapses left): telemetry remesh_bound_hits.
   long bound_hits_ = 0;
-  // This frame's quality passes over all cloths (telemetry relocations, quality_swaps, improve_s,
-  // relocation_world_max).
+  // This frame's quality passes over all cloths (telemetry relocations, quality_swaps,
+  // corner_splits, worst_collapses, improve_s, relocation_world_max).
   struct ImproveTotals {
-    long relocations = 0, swaps = 0;
+    long relocations = 0, swaps = 0, corner_splits = 0, worst_collapses = 0;
     double seconds = 0, world_max = 0;
   };
   ImproveTotals improve_;

@@ -38,7 +38,9 @@ struct ImproveParams {
   // Off by default: with them every shipped scene meets issue 16's dynamic quality targets at
   // 0.6-1.8% of the wall time (docs/STUDIES.md, remesh_quality), but contact scenes show larger
   // stretch peaks (the 0.4 m sheet pushed by a sphere in RunAdaptive's test: 1.92 against 1.11;
-  // box_sweep 1.62 against 1.45), from a vertex dragged by the sphere, not yet explained.
+  // box_sweep 1.62 against 1.45), from a vertex relocated near the obstacle and then dragged
+  // ahead of it (not relocating within 4 repulsion thicknesses of an obstacle removed that peak
+  // in an experiment, at a cost in minimum angle).
   bool dynamic = false;
   // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
   // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.
@@ -51,13 +53,14 @@ struct ImproveParams {
   // every frame of sphere_sweep (0.5 M relocations in 250 frames, 11% of the wall time); at 30°
   // only the stars that are bad move (docs/STUDIES.md, remesh_quality).
   double dynamic_below_deg = 30.0;
-  // Corner splits, after smoothing (then smoothing again around the new vertices): a forced corner (a boundary vertex of degree 2, whose one
+  // Corner splits, after smoothing: a forced corner (a boundary vertex of degree 2, whose one
   // triangle's angle is the boundary's own) whose triangle has another metric angle below this
-  // gets its opposite (interior) edge split, so the corner is shared by two triangles and the new
-  // vertex can be smoothed. Under a sheared metric a material right angle can measure well over
-  // 90°, which leaves the triangle's two other angles small whatever its vertices' places on the
-  // boundary. A split that would halve the far apex's angle below the two faces' smallest is
-  // skipped. 0 turns it off (as does smooth_sweeps 0: the split alone changes no angle).
+  // gets its opposite (interior) edge split and the new vertex smoothed, so the corner is shared
+  // by two triangles. Under a sheared metric a material right angle can measure well over 90°,
+  // which leaves the triangle's two other angles small whatever its vertices' places on the
+  // boundary. The split is tried on a copy and kept only when the smallest angle around it
+  // rises (remesh/src/improve.hpp, split_forced_corners). 0 turns it off (as does
+  // smooth_sweeps 0: the split alone changes no angle).
   double corner_split_below_deg = 25.0;
   // Worst-element collapses, after smoothing: a triangle whose smallest metric angle is still
   // below this, or whose material aspect is below the aspect floor, is removed by the collapse of

@@ -14,6 +14,7 @@
 #include "loom/core/format.hpp"
 #include "loom/core/sheet.hpp"
 #include "loom/remesh/operations.hpp"
+#include "eigen_points.hpp"
 
 namespace loom::remesh {
 
@@ -78,8 +79,6 @@ namespace {
 
 // A fan longer than this many halfedges is reported as broken (a circulation that never closes).
 constexpr int kFanGuard = 10000;
-
-Eigen::Vector2d ev(const core::Point2& p) { return {p.x(), p.y()}; }
 
 std::uint64_t bits(double d) {
   std::uint64_t b;

@@ -1,4 +1,5 @@
-// Quality passes after the collapse loop: smoothing and quality swaps (issue 16).
+// Quality passes after the collapse loop: smoothing, corner splits, worst-element collapses and
+// quality swaps (issue 16).
 #include "improve.hpp"
 
 #include <CGAL/boost/graph/iterator.h>
@@ -9,6 +10,8 @@
 #include <tuple>
 #include <vector>
 
+#include "eigen_points.hpp"
+
 namespace loom::remesh {
 
 using core::EdgeId;
@@ -18,9 +21,6 @@ using core::Mesh;
 using core::VertexId;
 
 namespace {
-
-Eigen::Vector2d ev(const core::Point2& p) { return {p.x(), p.y()}; }
-Eigen::Vector3d ev(const core::Point3& p) { return {p.x(), p.y(), p.z()}; }
 
 constexpr double kDegree = M_PI / 180;
 
@@ -203,12 +203,19 @@ void smooth_vertices(MeshOperations& ops, const ImproveParams& p, double below_d
       }
   }
   for (int sweep = 0; sweep < p.smooth_sweeps; ++sweep) {
-    std::vector<double> face_cos(m.num_faces(), -1), face_aspect(m.num_faces(), 1);
-    for (FaceId f : m.faces()) {
-      face_cos[f.idx()] = face_max_cosine(cm, f);
-      const auto vs = cm.face_vertices(f);
-      face_aspect[f.idx()] = aspect_ratio(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2])));
-    }
+    // Each face's largest cosine and material aspect, computed once per sweep and only for the
+    // faces of the vertices this sweep looks at (after the first sweep: the dirty ones).
+    std::vector<double> face_cos(m.num_faces()), face_aspect(m.num_faces());
+    std::vector<char> known(m.num_faces(), 0);
+    const auto face_values = [&](FaceId f) {
+      if (!known[f.idx()]) {
+        face_cos[f.idx()] = face_max_cosine(cm, f);
+        const auto vs = cm.face_vertices(f);
+        face_aspect[f.idx()] = aspect_ratio(ev(cm.u(vs[0])), ev(cm.u(vs[1])), ev(cm.u(vs[2])));
+        known[f.idx()] = 1;
+      }
+      return std::make_pair(face_cos[f.idx()], face_aspect[f.idx()]);
+    };
     // Candidates: stars below aspect_min in material space first (by aspect), then stars with a
     // metric angle below below_deg (by angle), ties by index.
     std::vector<std::tuple<int, double, std::uint32_t>> cands;
@@ -218,8 +225,9 @@ void smooth_vertices(MeshOperations& ops, const ImproveParams& p, double below_d
       double worst = -1, aspect = 1;  // the star's largest cosine and smallest aspect
       for (HalfedgeId h : CGAL::halfedges_around_target(v, m))
         if (!m.is_border(h)) {
-          worst = std::max(worst, face_cos[m.face(h).idx()]);
-          aspect = std::min(aspect, face_aspect[m.face(h).idx()]);
+          const auto [c, a] = face_values(m.face(h));
+          worst = std::max(worst, c);
+          aspect = std::min(aspect, a);
         }
       if (aspect < aspect_floor(cm.sizing(v), aspect_min)) cands.emplace_back(0, aspect, v.idx());
       else if (worst > cos_below) cands.emplace_back(1, -worst, v.idx());

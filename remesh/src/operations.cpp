@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "loom/core/closest_point.hpp"
+#include "eigen_points.hpp"
 
 namespace loom::remesh {
 
@@ -45,9 +46,6 @@ const char* to_string(OpStatus s) {
 
 namespace {
 
-Eigen::Vector2d ev(const Point2& p) { return {p.x(), p.y()}; }
-Eigen::Vector3d ev(const Point3& p) { return {p.x(), p.y(), p.z()}; }
-Eigen::Vector3d ev(const Vector3& p) { return {p.x(), p.y(), p.z()}; }
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 bool on_boundary(const Mesh& m, VertexId v) {

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <optional>
 #include <tuple>
 #include <vector>
 
@@ -132,7 +131,7 @@ std::vector<FaceId> faces_around(const Mesh& m, VertexId v) {
 }
 
 RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, AttributeTransfer transfer,
-                       const FaceEstimate& estimate, std::optional<double> smooth_below_deg) {
+                       const FaceEstimate& estimate, bool improve, double smooth_below_deg) {
   check_face_budget(estimate, params.max_faces);  // before anything is allocated
   MeshOperations ops(cm, params, std::move(transfer));
   Mesh& m = cm.mesh();
@@ -226,11 +225,11 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
     st.collapse_converged = st.collapses_left == 0;
   }
   // Quality passes (remesher.hpp): smoothing of the worst elements, then quality swaps.
-  if (smooth_below_deg) {
+  if (improve) {
     const auto t0 = std::chrono::steady_clock::now();
     ImproveStats is;
-    smooth_vertices(ops, params.improve, *smooth_below_deg, &flip_edges, is);
-    split_forced_corners(ops, params.improve, *smooth_below_deg, &flip_edges, is);
+    smooth_vertices(ops, params.improve, smooth_below_deg, &flip_edges, is);
+    split_forced_corners(ops, params.improve, smooth_below_deg, &flip_edges, is);
     {
       // Worst-element collapses keep every edge <= 1 but not 1 - α (improve.hpp).
       RemeshParams tight = params;
@@ -275,8 +274,7 @@ RemeshStats remesh(core::ClothMesh& cm, const RemeshParams& params, const Sizing
   AttributeTransfer t;
   t.conserve_momentum = params.conserve_momentum;
   // The face estimate from the face tensors; the quality passes with the dynamic threshold.
-  const std::optional<double> below = params.improve.dynamic ? std::optional<double>(params.improve.dynamic_below_deg) : std::nullopt;
-  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm), below);
+  RemeshStats st = run_remesh(cm, params, t, estimate_faces(cm), params.improve.dynamic, params.improve.dynamic_below_deg);
   st.sizing = sizing;
   return st;
 }
@@ -287,7 +285,7 @@ RemeshStats remesh_static(core::ClothMesh& cm, const RemeshParams& params, const
   AttributeTransfer t;
   t.metric = metric;
   t.conserve_momentum = params.conserve_momentum;
-  return run_remesh(cm, params, t, estimate, params.improve.smooth_below_deg);
+  return run_remesh(cm, params, t, estimate, true, params.improve.smooth_below_deg);
 }
 
 }  // namespace loom::remesh

@@ -12,6 +12,7 @@
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
 #include "loom/core/parallel.hpp"
+#include "eigen_points.hpp"
 
 namespace loom::remesh {
 
@@ -21,10 +22,6 @@ using core::Mesh;
 using core::VertexId;
 
 namespace {
-
-Eigen::Vector2d ev(const core::Point2& p) { return {p.x(), p.y()}; }
-Eigen::Vector3d ev(const core::Point3& p) { return {p.x(), p.y(), p.z()}; }
-Eigen::Vector3d ev(const core::Vector3& p) { return {p.x(), p.y(), p.z()}; }
 
 Eigen::Vector3d face_normal_area(const core::ClothMesh& cm, FaceId f) {  // 2 × world area × n
   auto vs = cm.face_vertices(f);

@@ -136,7 +136,9 @@ TEST(ImprovePasses, SwapGainIsTheRiseOfThePairsSmallestMetricAngle) {
     if (!m.mesh().is_border(x)) back = x;
   EXPECT_NEAR(swap_gain(ops, back), before - after, 1e-12);
   for (core::EdgeId x : m.mesh().edges()) {
-    if (m.mesh().is_border(x)) EXPECT_EQ(swap_gain(ops, x), -std::numeric_limits<double>::infinity());
+    if (m.mesh().is_border(x)) {
+      EXPECT_EQ(swap_gain(ops, x), -std::numeric_limits<double>::infinity());
+    }
   }
 }
 
@@ -459,17 +461,6 @@ ClothMesh jittered_sheet(std::mt19937_64& rng, int n, double jitter, const Metri
   return m;
 }
 
-double min_angle_deg(const ClothMesh& m) {
-  double worst = 180;
-  for (core::FaceId f : m.mesh().faces()) {
-    const auto vs = m.face_vertices(f);
-    const auto u = [&](VertexId w) { return Eigen::Vector2d(m.u(w).x(), m.u(w).y()); };
-    const auto M = (m.sizing(vs[0]) + m.sizing(vs[1]) + m.sizing(vs[2])) / 3;
-    worst = std::min(worst, metric_min_angle(u(vs[0]), u(vs[1]), u(vs[2]), M) * 180 / M_PI);
-  }
-  return worst;
-}
-
 }  // namespace
 
 TEST(ImprovePasses, CollapseMinAngleIsTheSmallestAngleAroundTheSurvivorAfterTheCollapse) {
@@ -547,7 +538,7 @@ TEST(ImprovePasses, WorstCollapsesRemoveSliversAndKeepTheEdgeBound) {
     }
     ASSERT_TRUE(core::check_invariants(m).ok()) << "trial " << trial << ": the start is valid";
     ASSERT_LE(measure_quality(m).edge_size.max, 1.0) << "trial " << trial << ": the start keeps the bound";
-    const double before = min_angle_deg(m);
+    const double before = measure_quality(m).metric.min_angle_deg.min;
     ASSERT_LT(before, 15.0) << "trial " << trial;
     RemeshParams p;
     p.collapse_hysteresis = 0;
@@ -569,6 +560,6 @@ TEST(ImprovePasses, WorstCollapsesRemoveSliversAndKeepTheEdgeBound) {
     const auto rep = core::check_invariants(m, &ref);
     EXPECT_TRUE(rep.ok()) << "trial " << trial << ": " << core::format_violations(rep.violations);
     EXPECT_LE(measure_quality(m).edge_size.max, 1.0) << "trial " << trial;
-    EXPECT_GT(min_angle_deg(m), before + 5) << "trial " << trial;
+    EXPECT_GT(measure_quality(m).metric.min_angle_deg.min, before + 5) << "trial " << trial;
   }
 }

@@ -4,6 +4,7 @@
 #include <CGAL/boost/graph/iterator.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -457,6 +458,10 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
 
   RemeshParams params;
   params.sizing.aspect_min = opt.aspect_min;
+  // Fuzzing exercises topology: every operation legal in material space, whatever the world
+  // shape of an OBJ's mesh (the world-deviation refusals only refuse, they never change a mesh).
+  params.flip_max_world_deviation = std::numeric_limits<double>::infinity();
+  params.collapse_max_world_deviation = std::numeric_limits<double>::infinity();
   MeshOperations ops(cm, params);
   LocalChecker local(cm, ref);
   // Reference corners, for the collapse check: a collapse must not remove one.

@@ -185,11 +185,29 @@ OpStatus MeshOperations::can_flip(EdgeId e) const {
   // is <= 1 flips keep it so (the remesher's postcondition, remesher.hpp). An invalid edge may
   // still flip (the split loop splits whatever it becomes).
   if (flip_size_guard_ && edge_size(i, j) <= 1 && edge_size(k, l) > 1) return OpStatus::EdgeTooLong;
+  if (flip_world_deviation(e) > params_.flip_max_world_deviation) return OpStatus::WorldDeviation;
   return OpStatus::Done;
+}
+
+double MeshOperations::flip_world_deviation(EdgeId e) const {
+  const Mesh& m = mesh_.mesh();
+  const HalfedgeId h = m.halfedge(e);
+  const VertexId i = m.source(h), j = m.target(h), k = m.target(m.next(h)), l = m.target(m.next(m.opposite(h)));
+  // u_i + t (u_j - u_i) = u_k + s (u_l - u_k); the caller has checked that the quad is convex.
+  const Eigen::Vector2d ui = ev(mesh_.u(i)), uj = ev(mesh_.u(j)), uk = ev(mesh_.u(k)), ul = ev(mesh_.u(l));
+  const Eigen::Vector2d a = uj - ui, b = uk - ul, r = uk - ui;
+  const double det = a.x() * b.y() - a.y() * b.x();  // nonzero: the diagonals cross
+  if (det == 0) return 0.0;
+  const Eigen::Vector2d ts((r.x() * b.y() - r.y() * b.x()) / det, (a.x() * r.y() - a.y() * r.x()) / det);
+  const Eigen::Vector3d xi = ev(mesh_.x(i)), xj = ev(mesh_.x(j)), xk = ev(mesh_.x(k)), xl = ev(mesh_.x(l));
+  const double deviation = ((xi + ts[0] * (xj - xi)) - (xk + ts[1] * (xl - xk))).norm();
+  const double side = ((xk - xi).norm() + (xj - xk).norm() + (xl - xj).norm() + (xi - xl).norm()) / 4;
+  return side > 0 ? deviation / side : 0.0;
 }
 
 OpStatus MeshOperations::flip(EdgeId e) {
   OpStatus s = can_flip(e);
+  world_refused_flips_ += s == OpStatus::WorldDeviation;
   if (s != OpStatus::Done) return s;
   Mesh& m = mesh_.mesh();
   HalfedgeId h = m.halfedge(e);
@@ -242,7 +260,75 @@ OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
     if (CGAL::orientation(us[0], us[1], us[2]) != CGAL::POSITIVE) return OpStatus::Inverted;
     if (aspect_ratio(ev(us[0]), ev(us[1]), ev(us[2])) < params_.sizing.aspect_min) worst = OpStatus::LowAspect;
   }
+  if (worst == OpStatus::Done && collapse_world_deviation(h) > params_.collapse_max_world_deviation)
+    return OpStatus::WorldDeviation;
   return worst;
+}
+
+double MeshOperations::collapse_world_deviation(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  const Eigen::Vector2d u0 = ev(mesh_.u(v0)), u1 = ev(mesh_.u(v1));
+  const Eigen::Vector3d x0 = ev(mesh_.x(v0)), x1 = ev(mesh_.x(v1));
+  // The faces around v0 that survive, with v0 replaced by v1 (the new star), and v0's link.
+  struct Tri {
+    Eigen::Vector2d u[3];
+    Eigen::Vector3d x[3];
+  };
+  std::vector<Tri> next;
+  std::vector<VertexId> link;
+  double spokes = 0;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+    const VertexId w = m.source(g);
+    link.push_back(w);
+    spokes += (ev(mesh_.x(w)) - x0).norm();
+    if (m.is_border(g)) continue;
+    const auto vs = mesh_.face_vertices(m.face(g));
+    if (vs[0] == v1 || vs[1] == v1 || vs[2] == v1) continue;
+    Tri t;
+    for (int c = 0; c < 3; ++c) {
+      const VertexId a = vs[c] == v0 ? v1 : vs[c];
+      t.u[c] = ev(mesh_.u(a));
+      t.x[c] = ev(mesh_.x(a));
+    }
+    next.push_back(t);
+  }
+  if (link.empty() || !(spokes > 0)) return 0.0;
+  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  // The two piecewise-linear surfaces agree on the link; they differ most at a vertex of their
+  // common refinement: v0's material point, or where an old spoke (v0, w) crosses a new one
+  // (v1, w').
+  double worst = 0;
+  // At u0: the new surface there, from the new triangle holding u0 (u0 lies in the new star;
+  // on its boundary for a boundary vertex sliding along a straight boundary).
+  double best_inside = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d at_u0 = x1;
+  for (const Tri& t : next) {
+    const double area = cross(t.u[1] - t.u[0], t.u[2] - t.u[0]);
+    const double b1 = cross(u0 - t.u[0], t.u[2] - t.u[0]) / area, b2 = cross(t.u[1] - t.u[0], u0 - t.u[0]) / area;
+    const double inside = std::min({1 - b1 - b2, b1, b2});
+    if (inside > best_inside) {
+      best_inside = inside;
+      at_u0 = t.x[0] + b1 * (t.x[1] - t.x[0]) + b2 * (t.x[2] - t.x[0]);
+    }
+  }
+  worst = (x0 - at_u0).norm();
+  for (VertexId w : link) {
+    if (w == v1) continue;
+    const Eigen::Vector2d a = ev(mesh_.u(w)) - u0;
+    const Eigen::Vector3d xa = ev(mesh_.x(w)) - x0;
+    for (VertexId w2 : link) {
+      if (w2 == v1 || w2 == w) continue;
+      // u0 + t a = u1 + s b, 0 < t, s < 1
+      const Eigen::Vector2d b = ev(mesh_.u(w2)) - u1, r = u1 - u0;
+      const double det = cross(a, b);
+      if (det == 0) continue;
+      const double t = cross(r, b) / det, s = cross(r, a) / det;
+      if (!(t > 0 && t < 1 && s > 0 && s < 1)) continue;
+      worst = std::max(worst, ((x0 + t * xa) - (x1 + s * (ev(mesh_.x(w2)) - x1))).norm());
+    }
+  }
+  return worst / (spokes / static_cast<double>(link.size()));
 }
 
 bool MeshOperations::collapse_sizes_ok(HalfedgeId h) const {
@@ -261,6 +347,7 @@ bool MeshOperations::collapse_sizes_ok(HalfedgeId h) const {
 
 CollapseResult MeshOperations::collapse(HalfedgeId h) {
   OpStatus s = can_collapse(h);
+  world_refused_collapses_ += s == OpStatus::WorldDeviation;
   if (s != OpStatus::Done) return {s, {}};
   Mesh& m = mesh_.mesh();
   const VertexId v0 = m.source(h), v1 = m.target(h);

@@ -237,6 +237,8 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
       MeshOperations collapse_ops(cm, tight, ops.transfer());
       collapse_ops.guard_flip_sizes(true);
       collapse_worst(collapse_ops, params.improve, &flip_edges, is);
+      st.world_refused_flips += collapse_ops.world_refused_flips();
+      st.world_refused_collapses += collapse_ops.world_refused_collapses();
     }
     quality_swaps(ops, params.improve, is);
     st.relocations = is.relocations;
@@ -248,6 +250,8 @@ RemeshStats run_remesh(core::ClothMesh& cm, const RemeshParams& params, Attribut
     st.relocation_world_max = is.world_displacement_max;
     st.improve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  st.world_refused_flips += ops.world_refused_flips();
+  st.world_refused_collapses += ops.world_refused_collapses();
   // Postcondition (remesher.hpp): every edge <= 1 in the metric. Guaranteed by the operations'
   // legality rules; checked here because a violation is a bug that quality telemetry would
   // otherwise only show as a share below 1.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "loom/core/params_io.hpp"
+#include "push_scene.hpp"
 #include "test_support.hpp"
 
 using loom::core::json;
@@ -61,19 +62,7 @@ const std::string kSphere = loom::test::source_dir() + "/experiments/scenes/mesh
 
 TEST(RunAdaptive, MovingObstacleRemeshedEveryFrameWithoutPenetration) {
   const std::string dir = loom::test::temp_dir();
-  // A 0.4 m sheet hanging from two soft corner handles; a sphere of radius 0.05 starts behind
-  // it and sweeps through at 1 m/s (5 mm a step, half the repulsion distance).
-  const std::string scene = loom::test::write_text(dir, "push.json", R"({
-    "cloths": [{"sheet": {"width": 0.4, "height": 0.4, "nx": 2, "ny": 2},
-                "transform": {"rotate_axis": [1, 0, 0], "rotate_deg": 90, "translate": [-0.2, 0, -0.2]},
-                "remesh": {"sizing": {"size_min": 0.02, "size_max": 0.1}}}],
-    "handles": [{"cloth": 0, "region": {"min": [-0.001, 0.399], "max": [0.001, 0.401]}, "soft": true},
-                {"cloth": 0, "region": {"min": [0.399, 0.399], "max": [0.401, 0.401]}, "soft": true}],
-    "obstacles": [{"mesh": ")" + kSphere + R"(", "transform": {"scale": 0.1, "translate": [0, 0.08, 0]},
-                   "motion": {"interpolation": "linear",
-                              "keyframes": [{"time": 0.0, "translate": [0, 0, 0]}, {"time": 0.4, "translate": [0, -0.4, 0]}]}}],
-    "end_frame": 8
-  })");
+  const std::string scene = loom::test::write_text(dir, "push.json", loom::test::push_scene(0.02));
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto tel = telemetry(dir + "/out");

@@ -46,7 +46,7 @@ std::vector<std::vector<std::string>> rows_without_timings(const std::string& pa
     for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
     if (keep.empty())
       for (const auto& h : cells)
-        keep.push_back(h.find("s_per_frame") == std::string::npos && h != "remesh_share" &&
+        keep.push_back(h.find("s_per_frame") == std::string::npos && h != "remesh_share" && h != "improve_share" &&
                        h.find("speed") == std::string::npos && h.find("time") == std::string::npos &&
                        h.find("wall") == std::string::npos);
     std::vector<std::string> kept;

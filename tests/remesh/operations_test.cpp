@@ -2,8 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <CGAL/boost/graph/Euler_operations.h>
+#include <CGAL/boost/graph/iterator.h>
+
+#include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -58,6 +62,8 @@ core::EdgeId shared_edge(const ClothMesh& m) {
     if (!m.mesh().is_border(e)) return e;
   return core::EdgeId();
 }
+
+Eigen::Vector3d ev3(const core::Point3& p) { return {p.x(), p.y(), p.z()}; }
 
 Eigen::Vector3d total_momentum(const ClothMesh& cm) {
   const Mesh& m = cm.mesh();
@@ -188,6 +194,117 @@ TEST(Flip, RefusesBoundaryDuplicateAndInverted) {
   EXPECT_TRUE(core::check_invariants(fan).ok());
 }
 
+namespace {
+
+// The square (0,0), (2,0), k = (1,1), l = (1,-1) folded isometrically across i-j by `fold_deg`:
+// k and l lifted to (1, ±cos a, sin a).
+ClothMesh folded_square(double fold_deg) {
+  const double a = fold_deg * M_PI / 180;
+  core::TriangleSoup s;
+  s.u = {{0, 0}, {2, 0}, {1, 1}, {1, -1}};
+  s.x = {{0, 0, 0}, {2, 0, 0}, {1, std::cos(a), std::sin(a)}, {1, -std::cos(a), std::sin(a)}};
+  s.tris = {{0, 1, 2}, {1, 0, 3}};
+  return core::build_cloth_mesh(s);
+}
+
+// The world point of the piecewise-linear surface of triangle (a, b, c) at material point u.
+Eigen::Vector3d surface_at(const ClothMesh& m, std::array<VertexId, 3> t, const Eigen::Vector2d& u) {
+  Eigen::Vector2d p[3];
+  Eigen::Vector3d x[3];
+  for (int c = 0; c < 3; ++c) {
+    p[c] = {m.u(t[c]).x(), m.u(t[c]).y()};
+    x[c] = {m.x(t[c]).x(), m.x(t[c]).y(), m.x(t[c]).z()};
+  }
+  Eigen::Matrix2d D;
+  D << p[1] - p[0], p[2] - p[0];
+  const Eigen::Vector2d b = D.inverse() * (u - p[0]);
+  return x[0] + b[0] * (x[1] - x[0]) + b[1] * (x[2] - x[0]);
+}
+
+}  // namespace
+
+TEST(Flip, WorldDeviationOfAnIsometricFoldIsItsHeightOverTheMeanSide) {
+  for (double fold : {0.0, 10.0, 30.0, 60.0}) {
+    ClothMesh m = folded_square(fold);
+    MeshOperations ops(m, RemeshParams{});
+    // The surfaces meet the crossing (1, 0) at (1, 0, 0) and (1, 0, sin a); every side is √2.
+    EXPECT_NEAR(ops.flip_world_deviation(shared_edge(m)), std::sin(fold * M_PI / 180) / std::sqrt(2.0), 1e-15) << fold;
+  }
+}
+
+// Property: for random convex quads with random world corners, the largest gap between the two
+// surfaces over the quad is the one flip_world_deviation measures (at the diagonals' crossing);
+// for a planar world quad (a rigid motion and scaling of u) it is 0.
+TEST(Flip, WorldDeviationIsTheLargestGapOverTheQuad) {
+  const std::uint64_t seed = loom::test::test_seed(16101);
+  std::printf("seed %llu (LOOM_SEED)\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int tested = 0;
+  while (tested < 50) {
+    const Eigen::Vector2d k(U(rng), 0.2 + std::abs(U(rng))), l(U(rng), -0.2 - std::abs(U(rng)));
+    core::TriangleSoup s;
+    s.u = {{-1, 0}, {1, 0}, {k.x(), k.y()}, {l.x(), l.y()}};
+    // u_k and u_l on opposite sides of i-j; the quad must be convex, so k-l must cross i-j inside it.
+    const double t = -l.y() / (k.y() - l.y()), cross = l.x() + t * (k.x() - l.x());
+    if (!(std::abs(cross) < 0.9)) continue;
+    for (int c = 0; c < 4; ++c) s.x.emplace_back(U(rng), U(rng), U(rng));
+    s.tris = {{0, 1, 2}, {1, 0, 3}};
+    ClothMesh m = core::build_cloth_mesh(s);
+    const core::EdgeId e = shared_edge(m);
+    MeshOperations ops(m, RemeshParams{});
+    const std::array<VertexId, 3> old_a{VertexId(0), VertexId(1), VertexId(2)}, old_b{VertexId(1), VertexId(0), VertexId(3)};
+    const std::array<VertexId, 3> new_a{VertexId(2), VertexId(3), VertexId(1)}, new_b{VertexId(3), VertexId(2), VertexId(0)};
+    double side = 0;
+    for (auto [a, b] : {std::pair{0, 2}, {2, 1}, {1, 3}, {3, 0}})
+      side += (ev3(m.x(VertexId(a))) - ev3(m.x(VertexId(b)))).norm() / 4;
+    // Sample the quad on a barycentric grid of each old triangle.
+    double largest = 0;
+    const int N = 40;
+    for (int tri = 0; tri < 2; ++tri)
+      for (int p = 0; p <= N; ++p)
+        for (int q = 0; p + q <= N; ++q) {
+          const auto& T = tri == 0 ? old_a : old_b;
+          const Eigen::Vector2d u0(m.u(T[0]).x(), m.u(T[0]).y()), u1(m.u(T[1]).x(), m.u(T[1]).y()),
+              u2(m.u(T[2]).x(), m.u(T[2]).y());
+          const Eigen::Vector2d u = u0 + (double(p) / N) * (u1 - u0) + (double(q) / N) * (u2 - u0);
+          // which new triangle holds u: the side of k-l
+          const Eigen::Vector2d d = l - k, w = u - k, wj = Eigen::Vector2d(1, 0) - k;
+          const bool in_a = (d.x() * w.y() - d.y() * w.x()) * (d.x() * wj.y() - d.y() * wj.x()) >= 0;  // j's side
+          const Eigen::Vector3d gap = surface_at(m, T, u) - surface_at(m, in_a ? new_a : new_b, u);
+          largest = std::max(largest, gap.norm());
+        }
+    const double measured = ops.flip_world_deviation(e);
+    EXPECT_LE(largest, measured * side * (1 + 1e-9) + 1e-12) << "seed " << seed;
+    EXPECT_GE(largest, 0.9 * measured * side) << "seed " << seed << " (the grid comes close to the crossing)";
+    // The same quad mapped rigidly and scaled into space is planar: no deviation.
+    const double sc = 0.5 + std::abs(U(rng));
+    for (VertexId v : m.mesh().vertices())
+      m.x(v) = core::Point3(sc * m.u(v).x() + 0.3, 0.2, sc * m.u(v).y() - 1);
+    EXPECT_NEAR(ops.flip_world_deviation(e), 0.0, 1e-14) << "seed " << seed;
+    ++tested;
+  }
+}
+
+TEST(Flip, RefusesAFlipAcrossAFoldBeyondTheParameter) {
+  ClothMesh m = folded_square(30);  // deviation sin 30° / √2 = 0.354
+  const core::EdgeId e = shared_edge(m);
+  MeshOperations ops(m, RemeshParams{});
+  EXPECT_EQ(ops.can_flip(e), OpStatus::WorldDeviation);
+  EXPECT_EQ(ops.world_refused_flips(), 0) << "a query is not an attempt";
+  EXPECT_EQ(ops.flip(e), OpStatus::WorldDeviation);
+  EXPECT_EQ(ops.world_refused_flips(), 1);
+  EXPECT_EQ(m.mesh().halfedge(VertexId(2), VertexId(3)), Mesh::null_halfedge()) << "the mesh is unchanged";
+  EXPECT_TRUE(core::check_invariants(m).ok());
+  RemeshParams loose;
+  loose.flip_max_world_deviation = 0.36;
+  EXPECT_EQ(MeshOperations(m, loose).flip(e), OpStatus::Done);
+  EXPECT_TRUE(core::check_invariants(m).ok());
+  // A gentle bend (2°: 0.0123) flips under the default.
+  ClothMesh g = folded_square(2);
+  EXPECT_EQ(MeshOperations(g, RemeshParams{}).flip(shared_edge(g)), OpStatus::Done);
+}
+
 // A flip never turns a valid edge (size <= 1) into an invalid one (remesher.hpp postcondition):
 // the new diagonal's size is edge_size(k, l), the same tensors before and after the flip.
 TEST(Flip, RefusesANewDiagonalLongerThanOneFromAValidEdge) {
@@ -242,6 +359,111 @@ TEST(Collapse, InteriorCollapseKeepsTargetAttributes) {
   EXPECT_EQ(m.velocity(r.survivor), core::Vector3(0, 0, 7));
   auto rep = core::check_invariants(m, &ref);
   EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+}
+
+// A vertex lifted out of a flat star by z (a tent): the new star is flat, so the surfaces differ
+// most at the removed vertex, by exactly z.
+TEST(Collapse, WorldDeviationOfATentIsItsHeightOverTheMeanSpoke) {
+  for (double z : {0.0, 0.01, 0.1}) {
+    ClothMesh m = sheet(4);
+    const VertexId v0 = vertex_at(m, 0.5, 0.5), v1 = vertex_at(m, 0.75, 0.5);
+    m.x(v0) = core::Point3(0.5, 0.5, z);
+    double spokes = 0;
+    int n = 0;
+    for (HalfedgeId g : CGAL::halfedges_around_target(v0, m.mesh())) {
+      spokes += (ev3(m.x(m.mesh().source(g))) - ev3(m.x(v0))).norm();
+      ++n;
+    }
+    MeshOperations ops(m, RemeshParams{});
+    EXPECT_NEAR(ops.collapse_world_deviation(m.mesh().halfedge(v0, v1)), z / (spokes / n), 1e-15) << z;
+  }
+}
+
+// Property: over random lifts of every legal collapse of a jittered sheet, no point of the star
+// has a larger gap between the surfaces before and after than collapse_world_deviation says
+// (its candidate points are complete), and an affine world map gives 0.
+TEST(Collapse, WorldDeviationBoundsTheGapOverTheStar) {
+  const std::uint64_t seed = loom::test::test_seed(16102);
+  std::printf("seed %llu (LOOM_SEED)\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  ClothMesh m = sheet(5);
+  for (VertexId v : m.mesh().vertices())  // jitter interior vertices in u
+    if (!m.mesh().is_border(v, true)) m.u(v) = core::Point2(m.u(v).x() + 0.04 * U(rng), m.u(v).y() + 0.04 * U(rng));
+  MeshOperations ops(m, RemeshParams{});
+  int checked = 0;
+  for (HalfedgeId h : m.mesh().halfedges()) {
+    if (ops.can_collapse(h) != OpStatus::Done) continue;
+    const VertexId v0 = m.mesh().source(h), v1 = m.mesh().target(h);
+    // Random world positions on the star, then the old and new surfaces sampled on each old face.
+    for (VertexId v : m.mesh().vertices()) m.x(v) = core::Point3(m.u(v).x(), m.u(v).y(), 0.1 * U(rng));
+    std::vector<std::array<VertexId, 3>> olds, news;
+    double spokes = 0;
+    int n = 0;
+    for (HalfedgeId g : CGAL::halfedges_around_target(v0, m.mesh())) {
+      spokes += (ev3(m.x(m.mesh().source(g))) - ev3(m.x(v0))).norm();
+      ++n;
+      if (m.mesh().is_border(g)) continue;
+      auto vs = m.face_vertices(m.mesh().face(g));
+      olds.push_back(vs);
+      if (vs[0] == v1 || vs[1] == v1 || vs[2] == v1) continue;
+      for (auto& a : vs)
+        if (a == v0) a = v1;
+      news.push_back(vs);
+    }
+    const double measured = ops.collapse_world_deviation(h) * (spokes / n);
+    double largest = 0;
+    const int N = 30;
+    for (const auto& T : olds)
+      for (int p = 0; p <= N; ++p)
+        for (int q = 0; p + q <= N; ++q) {
+          const Eigen::Vector2d u0(m.u(T[0]).x(), m.u(T[0]).y()), u1(m.u(T[1]).x(), m.u(T[1]).y()),
+              u2(m.u(T[2]).x(), m.u(T[2]).y());
+          const Eigen::Vector2d u = u0 + (double(p) / N) * (u1 - u0) + (double(q) / N) * (u2 - u0);
+          // the new triangle holding u: the one whose smallest barycentric coordinate is largest
+          double best = -1e300;
+          Eigen::Vector3d at;
+          for (const auto& S : news) {
+            Eigen::Vector2d a(m.u(S[0]).x(), m.u(S[0]).y()), b(m.u(S[1]).x(), m.u(S[1]).y()), c(m.u(S[2]).x(), m.u(S[2]).y());
+            Eigen::Matrix2d D;
+            D << b - a, c - a;
+            const Eigen::Vector2d w = D.inverse() * (u - a);
+            const double inside = std::min({1 - w[0] - w[1], w[0], w[1]});
+            if (inside > best) {
+              best = inside;
+              at = surface_at(m, S, u);
+            }
+          }
+          largest = std::max(largest, (surface_at(m, T, u) - at).norm());
+        }
+    EXPECT_LE(largest, measured * (1 + 1e-9) + 1e-12) << "seed " << seed << " halfedge " << h.idx();
+    // An affine map of the star into space (a rotation of the plane, scaled) moves nothing.
+    for (VertexId v : m.mesh().vertices())
+      m.x(v) = core::Point3(0.6 * m.u(v).x() + 0.8 * m.u(v).y(), 0.3, -0.8 * m.u(v).x() + 0.6 * m.u(v).y());
+    EXPECT_NEAR(ops.collapse_world_deviation(h), 0.0, 1e-13) << "seed " << seed << " halfedge " << h.idx();
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+}
+
+TEST(Collapse, RefusesACollapseAcrossAFoldBeyondTheParameter) {
+  ClothMesh m = sheet(4);
+  const VertexId v0 = vertex_at(m, 0.5, 0.5), v1 = vertex_at(m, 0.75, 0.5);
+  const HalfedgeId h = m.mesh().halfedge(v0, v1);
+  m.x(v0) = core::Point3(0.5, 0.5, 0.05);  // a tent of 0.05 over spokes of about 0.27: 0.18
+  MeshOperations ops(m, RemeshParams{});
+  const double d = ops.collapse_world_deviation(h);
+  ASSERT_GT(d, 0.1);
+  const auto V = m.num_vertices();
+  EXPECT_EQ(ops.can_collapse(h), OpStatus::WorldDeviation);
+  EXPECT_EQ(ops.collapse(h).status, OpStatus::WorldDeviation);
+  EXPECT_EQ(ops.world_refused_collapses(), 1);
+  EXPECT_EQ(ops.world_refused_flips(), 0);
+  EXPECT_EQ(m.num_vertices(), V) << "the mesh is unchanged";
+  RemeshParams loose;
+  loose.collapse_max_world_deviation = d * 1.01;
+  EXPECT_EQ(MeshOperations(m, loose).collapse(h).status, OpStatus::Done);
+  EXPECT_TRUE(core::check_invariants(m).ok());
 }
 
 TEST(Collapse, RefusalsLeaveTheMeshUnchanged) {

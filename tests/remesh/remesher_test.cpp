@@ -2,7 +2,12 @@
 // the quality metrics (METHOD.md §8).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
+#include <iostream>
+#include <limits>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -12,6 +17,7 @@
 #include "loom/core/sheet.hpp"
 #include "loom/remesh/quality.hpp"
 #include "loom/remesh/remesher.hpp"
+#include "test_support.hpp"
 
 using namespace loom;
 using namespace loom::remesh;
@@ -150,6 +156,91 @@ TEST(Remesher, DynamicSizingRefinesWhereTheSheetBends) {
   }
   EXPECT_LT(lx, ly);
   EXPECT_LE(measure_quality(m).edge_size.max, 1.0);  // the postcondition (remesher.hpp)
+}
+
+namespace {
+
+// The smallest principal stretch of face f (world against material).
+double min_principal_stretch(const ClothMesh& m, core::FaceId f) {
+  const auto vs = m.face_vertices(f);
+  Eigen::Matrix<double, 3, 2> Dx;
+  Eigen::Matrix2d Du;
+  for (int c = 0; c < 2; ++c) {
+    const auto a = m.x(vs[c + 1]), b = m.x(vs[0]);
+    Dx.col(c) = Eigen::Vector3d(a.x() - b.x(), a.y() - b.y(), a.z() - b.z());
+    Du.col(c) = Eigen::Vector2d(m.u(vs[c + 1]).x() - m.u(vs[0]).x(), m.u(vs[c + 1]).y() - m.u(vs[0]).y());
+  }
+  const Eigen::Matrix<double, 3, 2> F = Dx * Du.inverse();
+  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(F.transpose() * F).eigenvalues()[0]));
+}
+
+// A jittered sheet folded isometrically by 150° along the mesh line u_x = 0.5 (a fold far
+// sharper than size_min resolves): every face is unstretched before remeshing.
+ClothMesh folded_sheet(std::uint64_t seed, int n) {
+  core::SheetSpec s;
+  s.nx = s.ny = n;
+  core::TriangleSoup soup = core::make_sheet(s);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-0.24 / n, 0.24 / n);
+  const double a = 150 * M_PI / 180;
+  for (std::size_t i = 0; i < soup.u.size(); ++i) {
+    Eigen::Vector2d& u = soup.u[i];
+    const bool inside = u.x() > 0 && u.x() < 1 && u.y() > 0 && u.y() < 1;
+    if (inside) u.y() += U(rng);
+    if (inside && u.x() != 0.5) u.x() += U(rng);
+    const double d = u.x() - 0.5;
+    soup.x[i] = d <= 0 ? Eigen::Vector3d(u.x(), u.y(), 0) : Eigen::Vector3d(0.5 + d * std::cos(a), u.y(), d * std::sin(a));
+  }
+  return core::build_cloth_mesh(soup);
+}
+
+double min_stretch_after_remesh(ClothMesh m, double size_min, double flip_bound, double collapse_bound,
+                                RemeshStats* st_out) {
+  auto ref = core::make_reference(m);
+  RemeshParams p;
+  p.sizing.size_min = size_min;
+  p.sizing.size_max = 0.5;
+  p.flip_max_world_deviation = flip_bound;
+  p.collapse_max_world_deviation = collapse_bound;
+  // The operations' bounds alone: relocation's own bound (improve.max_world_deviation) measures
+  // the distance to the nearest point of the old star, which a vertex sliding across the fold
+  // keeps small (with the passes on, this sheet reaches a smallest principal stretch of 0.79).
+  p.improve.dynamic = false;
+  RemeshStats st = remesh::remesh(m, p);
+  auto rep = core::check_invariants(m, &ref);
+  EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
+  double lowest = 1e300;
+  for (core::FaceId f : m.mesh().faces()) lowest = std::min(lowest, min_principal_stretch(m, f));
+  if (st_out) *st_out = st;
+  return lowest;
+}
+
+}  // namespace
+
+// Remeshing does not cut across a fold the sizing field cannot resolve: with the world-deviation
+// bounds no face ends up compressed, while without them the faces that straddle the fold are
+// (to about sin 15° = 0.26 of their material length across it). Sheets of 12-20 cells coarsened
+// to a finest size of 0.1 and 0.2, so that collapses (and flips) near the fold are wanted.
+TEST(Remesher, FlipsAndCollapsesDoNotCutAcrossAnUnresolvedFold) {
+  const std::uint64_t seed = test::test_seed(16103);
+  std::cout << "seed " << seed << " (LOOM_SEED)\n";
+  const double inf = std::numeric_limits<double>::infinity();
+  long refused_flips = 0, refused_collapses = 0;
+  double free_lowest = 1;
+  for (int n : {12, 16, 20})
+    for (double size_min : {0.1, 0.2}) {
+      RemeshStats st;
+      const double guarded = min_stretch_after_remesh(folded_sheet(seed, n), size_min, 0.05, 0.1, &st);
+      EXPECT_GT(guarded, 0.999) << "seed " << seed << ", " << n << " cells, size_min " << size_min;
+      refused_flips += st.world_refused_flips;
+      refused_collapses += st.world_refused_collapses;
+      free_lowest = std::min(free_lowest, min_stretch_after_remesh(folded_sheet(seed, n), size_min, inf, inf, &st));
+      EXPECT_EQ(st.world_refused_flips + st.world_refused_collapses, 0);
+    }
+  std::cout << "refused " << refused_flips << " flips, " << refused_collapses << " collapses; without the bounds the "
+            << "smallest principal stretch is " << free_lowest << "\n";
+  EXPECT_GT(refused_collapses, 0) << "seed " << seed;
+  EXPECT_LT(free_lowest, 0.9) << "seed " << seed << ": without the bounds, remeshing cuts across the fold";
 }
 
 // The remesher's postcondition (remesher.hpp): after every remesh, EVERY edge has size <= 1 in

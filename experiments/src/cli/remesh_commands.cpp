@@ -70,7 +70,7 @@ int cmd_remesh(const std::vector<std::string>& argv, std::ostream& out, std::ost
   }
   core::write_obj(mesh, args.get("o"));
   core::json j = {{"splits", st.splits}, {"split_redirects", st.split_redirects}, {"flips", st.flips}, {"collapses", st.collapses},
-                  {"relocations", st.relocations}, {"quality_swaps", st.quality_swaps}, {"corner_splits", st.corner_splits}, {"worst_collapses", st.worst_collapses}, {"improve_seconds", st.improve_seconds},
+                  {"relocations", st.relocations}, {"quality_swaps", st.quality_swaps}, {"corner_splits", st.corner_splits}, {"worst_collapses", st.worst_collapses}, {"world_refused_flips", st.world_refused_flips}, {"world_refused_collapses", st.world_refused_collapses}, {"improve_seconds", st.improve_seconds},
                   {"estimated_faces", st.estimated_faces}, {"split_converged", st.split_converged}, {"collapse_converged", st.collapse_converged},
                   {"flip_caps", st.flip_caps}, {"collapses_left", st.collapses_left},
                   {"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"output", args.get("o")}};

@@ -97,6 +97,8 @@ void RemeshStage::remesh_cloth(Simulation& sim, int c, double t, long counts[4])
   improve_.seconds += st.improve_seconds;
   improve_.world_max = std::max(improve_.world_max, st.relocation_world_max);
   bound_hits_ += st.flip_caps + (st.collapses_left > 0);
+  world_refused_[0] += st.world_refused_flips;
+  world_refused_[1] += st.world_refused_collapses;
   if (c == 0) {
     const remesh::SizingStats& z = st.sizing;
     sim.telemetry_extra()["sizing_dominant"] = {
@@ -188,6 +190,7 @@ void RemeshStage::frame(Simulation& sim, double t) {
   separation_totals_ = SeparationTotals{};
   improve_ = ImproveTotals{};
   bound_hits_ = 0;
+  world_refused_[0] = world_refused_[1] = 0;
   for (int c = 0; c < sim.num_cloths(); ++c)
     if (scene_.cloths[c].remesh.enabled && !scene_.cloths[c].remesh.uniform_once) remesh_cloth(sim, c, t, counts);
   core::json& extra = sim.telemetry_extra();
@@ -200,6 +203,8 @@ void RemeshStage::frame(Simulation& sim, double t) {
   extra["separation_converged"] = separation_totals_.converged;
   extra["remesh_rollbacks"] = separation_totals_.rollbacks;
   extra["remesh_bound_hits"] = bound_hits_;
+  extra["world_refused_flips"] = world_refused_[0];
+  extra["world_refused_collapses"] = world_refused_[1];
   // The quality passes (remesh.improve): counts, wall time (inside the remeshing phase) and the
   // largest world displacement a relocation caused this frame.
   extra["relocations"] = improve_.relocations;

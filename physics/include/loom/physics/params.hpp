@@ -86,6 +86,13 @@ struct IntegratorParams {
   double contact_tolerance = 1e-3;
   // A contact iteration whose correction moves some vertex by more than this multiple of the
   // penalty range d = 2 x repulsion_thickness ends the iterations (the chord model is out of range).
+  // Known limit (issue 16 follow-up): at 10 a correction that moved one vertex 2.9 cm (d = 1 cm)
+  // was accepted because the largest residual fell (a pair inactive at the predictor has no
+  // stiffness in the chord matrix, so the correction overshoots out of the penalty's range),
+  // flinging the vertex ahead of a pushing sphere (max stretch 1.9; sphere_sweep with the
+  // quality passes on reaches 3.8 at frame 60). 2 removes those, but on ARCSim's square.json
+  // (d = 2 mm) it raises the max stretch from 1.26 to 1.70: a bound in units of d is too tight
+  // for thin repulsion layers, so the default stays 10 until the bound follows the mesh scale.
   double contact_trust_region = 10;
   // The system is singular when its smallest LDLT pivot is below this fraction of the largest.
   double singular_pivot_ratio = 1e-14;

@@ -33,7 +33,8 @@ enum class OpStatus {
   NoImprovement,       // relocate: the move would not improve the worst metric angle
   OutsideStar,         // relocate: the target lies outside the vertex's star
   WorldDeviation,      // relocate: the world surface would move by more than
-                       // improve.max_world_deviation
+                       // improve.max_world_deviation; flip: by more than
+                       // flip_max_world_deviation (flip_world_deviation)
 };
 const char* to_string(OpStatus s);
 
@@ -82,10 +83,17 @@ class MeshOperations {
   // oriented in u by the exact predicate). With the size guard on (guard_flip_sizes), a valid
   // edge, size <= 1, is also never replaced by a new diagonal (k, l) of size > 1 (EdgeTooLong):
   // a flip then never adds an edge longer than 1, and on a mesh whose edges are all <= 1 keeps
-  // them so. Does not look at the Delaunay test.
+  // them so. A flip that would move the world surface by more than flip_max_world_deviation x
+  // the quad's mean world side is refused (WorldDeviation). Does not look at the Delaunay test.
   OpStatus flip(core::EdgeId e);
   // The legality checks of flip() without changing the mesh.
   OpStatus can_flip(core::EdgeId e) const;
+  // For an interior edge (i, j) with apexes k and l whose quad is strictly convex in u: the
+  // distance (m) between the world surfaces before and after the flip at the diagonals' crossing
+  // point in material space, where the two piecewise-linear surfaces differ most (they agree at
+  // the four corners), divided by the mean world length of the quad's four sides. 0 for a
+  // planar quad whatever its shape.
+  double flip_world_deviation(core::EdgeId e) const;
   // The flip size guard (off at construction). The remesher turns it on once its split loop has
   // made every edge <= 1: while edges > 1 remain, unguarded flips let the split loop converge on
   // fields that change fast across a few edges; after it, guarded flips keep every edge <= 1.
@@ -94,6 +102,12 @@ class MeshOperations {
   // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
+  // For collapsing source(h) = v0 into target(h) = v1: the largest distance (m) between the world
+  // surfaces of v0's star before and after (v0 replaced by v1), taken at the vertices of the two
+  // triangulations' common refinement where they can differ (v0's material point, and the
+  // crossings of old spokes v0-w with new spokes v1-w'), divided by the mean world length of
+  // v0's spokes. 0 when the star is planar in the world and mapped affinely from u.
+  double collapse_world_deviation(core::HalfedgeId h) const;
   // A necessary condition of can_collapse(h) == Done, much cheaper (no link condition, no
   // orientation or aspect tests): every edge the collapse would create is at most
   // 1 - collapse_hysteresis in the metric. For loops that try every edge; false means the
@@ -123,11 +137,17 @@ class MeshOperations {
                               double stop_above = std::numeric_limits<double>::infinity()) const;
   double star_mean_edge(core::VertexId v) const;
 
+  // Calls of flip() and collapse() refused for WorldDeviation since construction (the remesher
+  // reports them: RemeshStats::world_refused_flips, world_refused_collapses).
+  long world_refused_flips() const { return world_refused_flips_; }
+  long world_refused_collapses() const { return world_refused_collapses_; }
+
  private:
   core::ClothMesh& mesh_;
   RemeshParams params_;
   AttributeTransfer transfer_;
   bool flip_size_guard_ = false;
+  long world_refused_flips_ = 0, world_refused_collapses_ = 0;
 };
 
 // Largest cosine of the angles of the triangle (a, b, c) measured in the metric M (1 when

@@ -35,12 +35,12 @@ struct SizingParams {
 struct ImproveParams {
   // Run the passes in dynamic remeshing (every frame of a simulation) too, with the smoothing
   // threshold dynamic_below_deg. Static remeshing (loom remesh, remesh_static) always runs them.
-  // Off by default: with them every shipped scene meets issue 16's dynamic quality targets at
-  // 0.6-1.8% of the wall time (docs/STUDIES.md, remesh_quality), but contact scenes show larger
-  // stretch peaks (the 0.4 m sheet pushed by a sphere in RunAdaptive's test: 1.92 against 1.11;
-  // box_sweep 1.62 against 1.45), from a vertex relocated near the obstacle and then dragged
-  // ahead of it (not relocating within 4 repulsion thicknesses of an obstacle removed that peak
-  // in an experiment, at a cost in minimum angle).
+  // Off by default. With them every shipped scene meets issue 16's dynamic quality targets at
+  // every frame for about 1% of the wall time (docs/STUDIES.md, remesh_quality). The stretch
+  // peaks of contact scenes came from flips and collapses across unresolved folds (now refused:
+  // flip_max_world_deviation, collapse_max_world_deviation) and from contact iterations that
+  // overshoot (integrator.contact_trust_region). The latter still gives sphere_sweep a peak of
+  // 3.8 at frame 60 with the passes on (1.9 off) at the default trust region.
   bool dynamic = false;
   // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
   // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.
@@ -95,6 +95,22 @@ struct RemeshParams {
   SizingParams sizing;
   double edge_flip_threshold = 0.01;   // ε of the anisotropic Delaunay test
   double collapse_hysteresis = 0.1;    // α: new edges after a collapse have size <= 1 - α
+  // A flip replaces the quad's world surface along one diagonal by the surface along the other.
+  // Where the cloth is folded across the edge this changes its shape and cuts across the fold:
+  // the new triangles are compressed in the world (0.53 at a 116° fold, whose flip then gave
+  // a 22 N stretching force on a 0.07 g vertex and a one-step velocity of 122 m/s in a sphere
+  // push scene). A flip is refused when the largest distance between the two surfaces (at the
+  // diagonals' crossing point in material space) exceeds this fraction of the quad's mean world
+  // side length: 0.05 is a hinge bent by about 39° in a symmetric quad, twice the curvature
+  // criterion's refine_angle (0.3 rad), so resolved regions flip freely. A large value turns it
+  // off; a flat sheet (static remeshing) is not affected.
+  double flip_max_world_deviation = 0.05;
+  // The same for a collapse (MeshOperations::collapse_world_deviation, over the removed
+  // vertex's star, relative to its mean world spoke length). Collapses happen only where the
+  // sizing field allows longer edges, where the cloth bends by well under refine_angle per new
+  // edge, so this bound is looser; it refuses collapses across folds the field cannot resolve
+  // (at size_min).
+  double collapse_max_world_deviation = 0.1;
   // Loop bounds: a loop that reaches its bound with work left throws RemeshError naming it.
   double flip_round_factor = 3.0;      // flip rounds capped at this × #vertices
   int split_rounds_max = 64;           // split loop passes before giving up
@@ -175,6 +191,10 @@ void visit(V& v, RemeshParams& p) {
   v.object("sizing", p.sizing, "the sizing field");
   v.field("edge_flip_threshold", p.edge_flip_threshold, core::Range::nonnegative(), "", "ε, flip hysteresis");
   v.field("collapse_hysteresis", p.collapse_hysteresis, core::Range::closed(0, 0.5), "", "α, collapse hysteresis");
+  v.field("flip_max_world_deviation", p.flip_max_world_deviation, core::Range::nonnegative(), "",
+          "refuse a flip that moves the world surface by more than this fraction of the quad's mean world side");
+  v.field("collapse_max_world_deviation", p.collapse_max_world_deviation, core::Range::nonnegative(), "",
+          "refuse a collapse that moves the world surface by more than this fraction of the removed vertex's mean world spoke");
   v.field("flip_round_factor", p.flip_round_factor, core::Range::positive(), "", "flip rounds cap / #vertices");
   v.field("split_rounds_max", p.split_rounds_max, core::Range::at_least(1), "", "split passes cap");
   v.field("split_redirect_size", p.split_redirect_size, core::Range::at_least(1), "",

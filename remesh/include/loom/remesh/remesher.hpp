@@ -52,6 +52,11 @@ struct RemeshStats {
                                     // (ImproveParams::corner_split_below_deg), not in splits
   long worst_collapses = 0;         // collapses of the quality passes (collapse_below_deg), not
                                     // in collapses
+  // Flip and collapse attempts refused because they would move the world surface too far
+  // (RemeshParams::flip_max_world_deviation, collapse_max_world_deviation), in the remesher's
+  // loops and its quality passes (not in the trial copies of corner splits).
+  long world_refused_flips = 0;
+  long world_refused_collapses = 0;
   double improve_seconds = 0;       // wall time of smoothing and quality swaps
   double relocation_world_max = 0;  // largest world displacement of a relocated vertex (m)
   int split_rounds = 0;

@@ -57,6 +57,9 @@ class RemeshStage {
   // This frame's remesher loop bounds hit (flip loops stopped by flip_round_factor, collapse
   // loops by collapse_rounds_max with collapses left): telemetry remesh_bound_hits.
   long bound_hits_ = 0;
+  // This frame's flips and collapses refused by the world-deviation bounds, over all cloths
+  // (telemetry world_refused_flips, world_refused_collapses).
+  long world_refused_[2] = {0, 0};
   // This frame's quality passes over all cloths (telemetry relocations, quality_swaps,
   // corner_splits, worst_collapses, improve_s, relocation_world_max).
   struct ImproveTotals {

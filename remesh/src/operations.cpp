@@ -298,7 +298,6 @@ double MeshOperations::collapse_world_deviation(HalfedgeId h) const {
   // The two piecewise-linear surfaces agree on the link; they differ most at a vertex of their
   // common refinement: v0's material point, or where an old spoke (v0, w) crosses a new one
   // (v1, w').
-  double worst = 0;
   // At u0: the new surface there, from the new triangle holding u0 (u0 lies in the new star;
   // on its boundary for a boundary vertex sliding along a straight boundary).
   double best_inside = -std::numeric_limits<double>::infinity();
@@ -312,7 +311,7 @@ double MeshOperations::collapse_world_deviation(HalfedgeId h) const {
       at_u0 = t.x[0] + b1 * (t.x[1] - t.x[0]) + b2 * (t.x[2] - t.x[0]);
     }
   }
-  worst = (x0 - at_u0).norm();
+  double worst = (x0 - at_u0).norm();
   for (VertexId w : link) {
     if (w == v1) continue;
     const Eigen::Vector2d a = ev(mesh_.u(w)) - u0;

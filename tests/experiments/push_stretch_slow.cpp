@@ -35,7 +35,10 @@ TEST(PushStretch, NoStretchPeaksAcrossFinestSizesWithAndWithoutTheQualityPasses)
         EXPECT_EQ(t.value("penetrations", -1), 0) << name << " frame " << t["frame"];
         const double s = t["max_stretch"].get<double>();
         EXPECT_LT(s, 1.5) << name << " frame " << t["frame"];
-        if (s > worst) worst = s, worst_run = name + " frame " + std::to_string(t["frame"].get<int>());
+        if (s > worst) {
+          worst = s;
+          worst_run = name + " frame " + std::to_string(t["frame"].get<int>());
+        }
       }
       EXPECT_EQ(frames, 9) << name;
     }

@@ -459,9 +459,11 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
   RemeshParams params;
   params.sizing.aspect_min = opt.aspect_min;
   // Fuzzing exercises topology: every operation legal in material space, whatever the world
-  // shape of an OBJ's mesh (the world-deviation refusals only refuse, they never change a mesh).
+  // shape of an OBJ's mesh (the world-deviation and strain refusals only refuse, they never
+  // change a mesh; relocation keeps its world-deviation bound, as it always had).
   params.flip_max_world_deviation = std::numeric_limits<double>::infinity();
   params.collapse_max_world_deviation = std::numeric_limits<double>::infinity();
+  params.improve.max_strain_change = std::numeric_limits<double>::infinity();
   MeshOperations ops(cm, params);
   LocalChecker local(cm, ref);
   // Reference corners, for the collapse check: a collapse must not remove one.

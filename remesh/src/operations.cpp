@@ -10,8 +10,8 @@
 #include <limits>
 #include <vector>
 
-#include "loom/core/closest_point.hpp"
 #include "eigen_points.hpp"
+#include "world_gap.hpp"
 
 namespace loom::remesh {
 
@@ -40,6 +40,7 @@ const char* to_string(OpStatus s) {
     case OpStatus::NoImprovement: return "no_improvement";
     case OpStatus::OutsideStar: return "outside_star";
     case OpStatus::WorldDeviation: return "world_deviation";
+    case OpStatus::StrainChange: return "strain_change";
   }
   return "unknown";
 }
@@ -137,6 +138,7 @@ SplitResult MeshOperations::split(EdgeId e) {
   mesh_.velocity(w) = (mesh_.velocity(a) + mesh_.velocity(b)) / 2;
   mesh_.set_pinned(w, false);
   mesh_.set_preserved(w, false);
+  if (w.idx() < strain_drift_.size()) strain_drift_[w.idx()] = 0.0;  // a reused index starts uncharged
   mesh_.sizing(w) = transfer_.metric ? transfer_.metric(ev(mesh_.u(w)))
                                      : core::SizingTensor(0.5 * (mesh_.sizing(a) + mesh_.sizing(b)));
 
@@ -268,66 +270,30 @@ OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
 double MeshOperations::collapse_world_deviation(HalfedgeId h) const {
   const Mesh& m = mesh_.mesh();
   const VertexId v0 = m.source(h), v1 = m.target(h);
-  const Eigen::Vector2d u0 = ev(mesh_.u(v0)), u1 = ev(mesh_.u(v1));
-  const Eigen::Vector3d x0 = ev(mesh_.x(v0)), x1 = ev(mesh_.x(v1));
-  // The faces around v0 that survive, with v0 replaced by v1 (the new star), and v0's link.
-  struct Tri {
-    Eigen::Vector2d u[3];
-    Eigen::Vector3d x[3];
-  };
-  std::vector<Tri> next;
-  std::vector<VertexId> link;
+  const StarPoint old_centre{ev(mesh_.u(v0)), ev(mesh_.x(v0))}, new_centre{ev(mesh_.u(v1)), ev(mesh_.x(v1))};
+  // The faces around v0 that survive, with v0 replaced by v1 (the new star), and v0's link
+  // without v1 (the spoke v0-v1 runs along the line from u0 to u1 and meets no new spoke).
+  std::vector<StarTriangle> next;
+  std::vector<StarPoint> link;
   double spokes = 0;
+  int degree = 0;
   for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
     const VertexId w = m.source(g);
-    link.push_back(w);
-    spokes += (ev(mesh_.x(w)) - x0).norm();
+    spokes += (ev(mesh_.x(w)) - old_centre.x).norm();
+    ++degree;
+    if (w != v1) link.push_back({ev(mesh_.u(w)), ev(mesh_.x(w))});
     if (m.is_border(g)) continue;
     const auto vs = mesh_.face_vertices(m.face(g));
     if (vs[0] == v1 || vs[1] == v1 || vs[2] == v1) continue;
-    Tri t;
+    StarTriangle t;
     for (int c = 0; c < 3; ++c) {
       const VertexId a = vs[c] == v0 ? v1 : vs[c];
-      t.u[c] = ev(mesh_.u(a));
-      t.x[c] = ev(mesh_.x(a));
+      t.p[c] = {ev(mesh_.u(a)), ev(mesh_.x(a))};
     }
     next.push_back(t);
   }
-  if (link.empty() || !(spokes > 0)) return 0.0;
-  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
-  // The two piecewise-linear surfaces agree on the link; they differ most at a vertex of their
-  // common refinement: v0's material point, or where an old spoke (v0, w) crosses a new one
-  // (v1, w').
-  // At u0: the new surface there, from the new triangle holding u0 (u0 lies in the new star;
-  // on its boundary for a boundary vertex sliding along a straight boundary).
-  double best_inside = -std::numeric_limits<double>::infinity();
-  Eigen::Vector3d at_u0 = x1;
-  for (const Tri& t : next) {
-    const double area = cross(t.u[1] - t.u[0], t.u[2] - t.u[0]);
-    const double b1 = cross(u0 - t.u[0], t.u[2] - t.u[0]) / area, b2 = cross(t.u[1] - t.u[0], u0 - t.u[0]) / area;
-    const double inside = std::min({1 - b1 - b2, b1, b2});
-    if (inside > best_inside) {
-      best_inside = inside;
-      at_u0 = t.x[0] + b1 * (t.x[1] - t.x[0]) + b2 * (t.x[2] - t.x[0]);
-    }
-  }
-  double worst = (x0 - at_u0).norm();
-  for (VertexId w : link) {
-    if (w == v1) continue;
-    const Eigen::Vector2d a = ev(mesh_.u(w)) - u0;
-    const Eigen::Vector3d xa = ev(mesh_.x(w)) - x0;
-    for (VertexId w2 : link) {
-      if (w2 == v1 || w2 == w) continue;
-      // u0 + t a = u1 + s b, 0 < t, s < 1
-      const Eigen::Vector2d b = ev(mesh_.u(w2)) - u1, r = u1 - u0;
-      const double det = cross(a, b);
-      if (det == 0) continue;
-      const double t = cross(r, b) / det, s = cross(r, a) / det;
-      if (!(t > 0 && t < 1 && s > 0 && s < 1)) continue;
-      worst = std::max(worst, ((x0 + t * xa) - (x1 + s * (ev(mesh_.x(w2)) - x1))).norm());
-    }
-  }
-  return worst / (spokes / static_cast<double>(link.size()));
+  if (degree == 0 || !(spokes > 0)) return 0.0;
+  return star_replacement_gap(old_centre, new_centre, link, next) / (spokes / degree);
 }
 
 bool MeshOperations::collapse_sizes_ok(HalfedgeId h) const {
@@ -441,34 +407,6 @@ namespace {
 
 constexpr double kCosineMargin = 1e-13;  // numerical tie tolerance, not a method threshold
 
-// Largest distance of the sample points of one star surface (its centre, the midpoints of its
-// spokes, its triangles' centroids) to the nearest triangle of another: `centre` with the ring
-// `ring` (triangles (centre, ring[k], ring[k+1]), `closed` when the ring wraps) against
-// `other_centre` with the same ring. Stops at the first sample farther than stop_above. A
-// sample's nearest-triangle search stops once it is within the largest distance so far (it can
-// no longer raise the maximum), so the result is exact.
-double one_sided_deviation(const Eigen::Vector3d& centre, const Eigen::Vector3d& other_centre,
-                           const std::vector<Eigen::Vector3d>& ring, bool closed, double stop_above) {
-  const std::size_t n = ring.size(), tris = closed ? n : n - 1;
-  double worst = 0;
-  const auto sample = [&](const Eigen::Vector3d& p) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < tris && best > worst; ++k) {
-      const Eigen::Vector3d &a = other_centre, &b = ring[k], &c = ring[(k + 1) % n];
-      const Eigen::Vector3d w = core::closest_point_triangle(p, a, b, c);
-      best = std::min(best, (p - (w[0] * a + w[1] * b + w[2] * c)).norm());
-    }
-    worst = std::max(worst, best);
-    return worst > stop_above;
-  };
-  if (sample(centre)) return worst;
-  for (std::size_t k = 0; k < n; ++k)
-    if (sample(0.5 * (centre + ring[k]))) return worst;
-  for (std::size_t k = 0; k < tris; ++k)
-    if (sample((centre + ring[k] + ring[(k + 1) % n]) / 3)) return worst;
-  return worst;
-}
-
 }  // namespace
 
 double MeshOperations::star_mean_edge(VertexId v) const {
@@ -482,23 +420,46 @@ double MeshOperations::star_mean_edge(VertexId v) const {
   return n > 0 ? sum / n : 0.0;
 }
 
-double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector3d& x_new, double stop_above) const {
+double MeshOperations::star_world_deviation(VertexId v, const Eigen::Vector2d& u_new, const Eigen::Vector3d& x_new) const {
   const Mesh& m = mesh_.mesh();
-  // The ring around v: face(h_k) of the k-th halfedge h_k ending at v is the triangle
-  // (ring[k], v, ring[k+1]). A boundary vertex's m.halfedge(v) is its border halfedge (the
-  // convention the operations keep), so rotating by one puts the border gap between the last
-  // entry and the first.
-  std::vector<Eigen::Vector3d> ring;
-  bool closed = true;
-  for (HalfedgeId h : CGAL::halfedges_around_target(m.halfedge(v), m)) {
-    if (m.is_border(h)) closed = false;
-    ring.push_back(ev(mesh_.x(m.source(h))));
+  const StarPoint old_centre{ev(mesh_.u(v)), ev(mesh_.x(v))}, new_centre{u_new, x_new};
+  std::vector<StarPoint> link;
+  std::vector<StarTriangle> next;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+    const VertexId w = m.source(g);
+    link.push_back({ev(mesh_.u(w)), ev(mesh_.x(w))});
+    if (m.is_border(g)) continue;
+    const auto vs = mesh_.face_vertices(m.face(g));
+    StarTriangle t;
+    for (int c = 0; c < 3; ++c) t.p[c] = vs[c] == v ? new_centre : StarPoint{ev(mesh_.u(vs[c])), ev(mesh_.x(vs[c]))};
+    next.push_back(t);
   }
-  if (ring.size() < 2) return 0;
-  if (!closed) std::rotate(ring.begin(), ring.begin() + 1, ring.end());
-  const Eigen::Vector3d x_old = ev(mesh_.x(v));
-  const double d = one_sided_deviation(x_new, x_old, ring, closed, stop_above);
-  return d > stop_above ? d : std::max(d, one_sided_deviation(x_old, x_new, ring, closed, stop_above));
+  return star_replacement_gap(old_centre, new_centre, link, next);
+}
+
+double MeshOperations::strain_drift(VertexId v) const {
+  return v.idx() < strain_drift_.size() ? strain_drift_[v.idx()] : 0.0;
+}
+
+std::pair<double, double> MeshOperations::star_stretch_range(VertexId v) const {
+  return star_stretch_range(v, ev(mesh_.u(v)), ev(mesh_.x(v)));
+}
+
+std::pair<double, double> MeshOperations::star_stretch_range(VertexId v, const Eigen::Vector2d& u,
+                                                             const Eigen::Vector3d& x) const {
+  const Mesh& m = mesh_.mesh();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) {
+    if (m.is_border(g)) continue;
+    const auto vs = mesh_.face_vertices(m.face(g));
+    StarPoint p[3];
+    for (int c = 0; c < 3; ++c) p[c] = vs[c] == v ? StarPoint{u, x} : StarPoint{ev(mesh_.u(vs[c])), ev(mesh_.x(vs[c]))};
+    const auto [a, b] = principal_stretches(p);
+    if (!(a == a) || !(b == b)) return {a, b};  // NaN: every comparison with the range fails
+    lo = std::min(lo, a);
+    hi = std::max(hi, b);
+  }
+  return {lo, hi};
 }
 
 OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) {
@@ -585,7 +546,25 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
     vel += w[k] * ev(mesh_.velocity(vs[k]));
   }
   const double deviation_max = params_.improve.max_world_deviation * star_mean_edge(v);
-  if (star_world_deviation(v, x, deviation_max) > deviation_max) return OpStatus::WorldDeviation;
+  if (!(star_world_deviation(v, target, x) <= deviation_max)) return OpStatus::WorldDeviation;
+  // Strain budget: the widening of the star's stretch range, plus what earlier moves charged
+  // to v and its neighbours (a NaN stretch, from a degenerate face, fails the comparison).
+  const auto [lo_old, hi_old] = star_stretch_range(v);
+  const auto [lo_new, hi_new] = star_stretch_range(v, target, x);
+  const double widening = std::max({0.0, lo_old - lo_new, hi_new - hi_old});
+  double charged = strain_drift(v);
+  for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) charged = std::max(charged, strain_drift(m.source(g)));
+  if (!(lo_new >= lo_old - params_.improve.max_strain_change && hi_new <= hi_old + params_.improve.max_strain_change &&
+        charged + widening <= params_.improve.max_strain_change))
+    return OpStatus::StrainChange;
+  if (widening > 0) {
+    const auto charge = [&](VertexId w) {
+      if (strain_drift_.size() <= w.idx()) strain_drift_.resize(m.num_vertices(), 0.0);
+      strain_drift_[w.idx()] += widening;
+    };
+    charge(v);
+    for (HalfedgeId g : CGAL::halfedges_around_target(v, m)) charge(m.source(g));
+  }
   mesh_.u(v) = unew;
   mesh_.x(v) = Point3(x.x(), x.y(), x.z());
   mesh_.x0(v) = Point3(x0.x(), x0.y(), x0.z());

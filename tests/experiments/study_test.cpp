@@ -173,6 +173,31 @@ TEST(Study, ExpansionAblatesCriteriaAndSweeps) {
   EXPECT_EQ(runs[9].scene["cloths"][0]["remesh"]["sizing"]["refine_angle"], 0.4);
 }
 
+// A variant's scene lives in its run folder, so the files the scene names relative to its own
+// folder (meshes and material data files) become absolute paths to the same files; absolute
+// paths and generated sheets are left as they are.
+TEST(Study, RelativeFilePathsOfTheSceneBecomeAbsolute) {
+  const std::string dir = test::temp_dir();
+  fs::create_directories(fs::path(dir) / "meshes");
+  const std::string square = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
+  test::write_text(dir + "/meshes", "cloth.obj", square);
+  test::write_text(dir, "s.json", R"({"collision": {"enabled": false},
+                                      "cloths": [{"mesh": "meshes/cloth.obj", "material": {"data": "mat/knit.json"}},
+                                                 {"sheet": {"nx": 2, "ny": 2}, "material": {"data": "/abs/silk.json"}}],
+                                      "obstacles": [{"mesh": "meshes/cloth.obj"}]})");
+  StudySpec spec;
+  spec.scenes = {"s.json"};
+  const auto runs = expand_study(spec, dir);
+  ASSERT_EQ(runs.size(), 1u);
+  const auto& sc = runs[0].scene;
+  const auto abs = [&](const std::string& rel) { return fs::absolute(fs::path(dir) / rel).lexically_normal().string(); };
+  EXPECT_EQ(sc["cloths"][0]["mesh"], abs("meshes/cloth.obj"));
+  EXPECT_EQ(sc["cloths"][0]["material"]["data"], abs("mat/knit.json"));
+  EXPECT_EQ(sc["cloths"][1]["material"]["data"], "/abs/silk.json");
+  EXPECT_FALSE(sc["cloths"][1].contains("mesh"));
+  EXPECT_EQ(sc["obstacles"][0]["mesh"], abs("meshes/cloth.obj"));
+}
+
 // repeat: every variant runs N times as <variant>-rK with identical scenes; summary.md then has
 // the medians over the repeats (here of 0.5, 1.5 and 0.7 s per frame: 0.7, min 0.5, max 1.5).
 TEST(Study, RepeatsAndTheirMedians) {

@@ -266,9 +266,11 @@ TEST(ImprovePasses, RelocationRefusesToMoveTheWorldSurfaceBeyondTheBound) {
     if (m.u(v).x() == 0.6) c = v;
   RemeshParams p;
   MeshOperations ops(m, p);
+  const Eigen::Vector2d u0(0.6, 0.55);
   const Eigen::Vector3d x0(m.x(c).x(), m.x(c).y(), m.x(c).z());
-  EXPECT_LT(ops.star_world_deviation(c, x0), 1e-12) << "no move, no change";
-  EXPECT_GT(ops.star_world_deviation(c, x0 + Eigen::Vector3d(0, 0, 0.01)), 0.009);
+  EXPECT_EQ(ops.star_world_deviation(c, u0, x0), 0.0) << "no move, no change";
+  EXPECT_NEAR(ops.star_world_deviation(c, u0, x0 + Eigen::Vector3d(0, 0, 0.01)), 0.01, 1e-15)
+      << "lifted in place: the gap at its own material point";
   p.improve.max_world_deviation = 0.001;
   EXPECT_EQ(MeshOperations(m, p).relocate(c, {0.5, 0.5}), OpStatus::WorldDeviation);
   EXPECT_EQ(m.u(c), core::Point2(0.6, 0.55)) << "a refused relocation changes nothing";
@@ -278,9 +280,76 @@ TEST(ImprovePasses, RelocationRefusesToMoveTheWorldSurfaceBeyondTheBound) {
   EXPECT_STREQ(to_string(OpStatus::WorldDeviation), "world_deviation");
 }
 
+TEST(ImprovePasses, RelocationRefusesToChangeTheStrainBeyondTheBound) {
+  // A 4x4 sheet folded isometrically by 150° along u_x = 0.5: every face has principal
+  // stretches 1. The fold's middle vertex, which sits off-centre on the fold line, moved a
+  // little off it toward the centre (a move the angles welcome), would make the faces that then
+  // straddle the fold chords across it, compressed: refused even with the gap bound loosened.
+  // On the same sheet mapped affinely (stretches 1.5 and 0.8 everywhere) the same move changes
+  // no stretch and is done.
+  const double a = 150 * M_PI / 180;
+  const auto make = [&](bool folded) {
+    core::SheetSpec s;
+    s.nx = s.ny = 4;
+    ClothMesh m = core::build_cloth_mesh(core::make_sheet(s));
+    for (VertexId v : m.mesh().vertices()) {
+      const double x = m.u(v).x(), y = m.u(v).y(), d = x - 0.5;
+      m.x(v) = folded ? (d <= 0 ? core::Point3(x, y, 0) : core::Point3(0.5 + d * std::cos(a), y, d * std::sin(a)))
+                      : core::Point3(1.5 * x, 0.8 * y, 0);
+      m.sizing(v) = core::SizingTensor::Identity() * 4;
+    }
+    for (VertexId v : m.mesh().vertices())  // the middle vertex off-centre along the fold line
+      if (m.u(v).x() == 0.5 && m.u(v).y() == 0.5) {
+        m.u(v) = core::Point2(0.5, 0.56);
+        m.x(v) = folded ? core::Point3(0.5, 0.56, 0) : core::Point3(0.75, 0.8 * 0.56, 0);
+      }
+    return m;
+  };
+  const auto middle = [](const ClothMesh& m) {
+    for (VertexId v : m.mesh().vertices())
+      if (m.u(v).x() == 0.5 && m.u(v).y() == 0.56) return v;
+    return VertexId();
+  };
+  RemeshParams p;
+  p.improve.max_world_deviation = 1.0;  // the strain bound decides
+  p.improve.max_strain_change = 0.03;
+  {
+    ClothMesh m = make(true);
+    const VertexId c = middle(m);
+    MeshOperations ops(m, p);
+    const auto [lo, hi] = ops.star_stretch_range(c);
+    EXPECT_NEAR(lo, 1.0, 1e-12);
+    EXPECT_NEAR(hi, 1.0, 1e-12);
+    const Eigen::Vector2d to(0.47, 0.5);
+    const Eigen::Vector3d x_to(0.47, 0.5, 0);  // on the flat side, where relocate interpolates it
+    const auto [lo_new, hi_new] = ops.star_stretch_range(c, to, x_to);
+    std::cout << "moved off the fold by 0.03: stretches " << lo_new << " - " << hi_new << "\n";
+    EXPECT_LT(lo_new, 1 - p.improve.max_strain_change) << "the straddling faces are compressed";
+    EXPECT_EQ(ops.relocate(c, to), OpStatus::StrainChange);
+    EXPECT_EQ(m.u(c), core::Point2(0.5, 0.56)) << "a refused relocation changes nothing";
+    RemeshParams loose = p;
+    loose.improve.max_strain_change = 1.0;
+    EXPECT_EQ(MeshOperations(m, loose).relocate(c, to), OpStatus::Done);
+    EXPECT_TRUE(core::check_invariants(m).ok());
+  }
+  {
+    ClothMesh m = make(false);
+    const VertexId c = middle(m);
+    MeshOperations ops(m, p);
+    const auto [lo, hi] = ops.star_stretch_range(c);
+    EXPECT_NEAR(lo, 0.8, 1e-12);
+    EXPECT_NEAR(hi, 1.5, 1e-12);
+    EXPECT_EQ(ops.relocate(c, {0.47, 0.5}), OpStatus::Done);
+    const auto [lo_new, hi_new] = ops.star_stretch_range(c);
+    EXPECT_NEAR(lo_new, 0.8, 1e-12);
+    EXPECT_NEAR(hi_new, 1.5, 1e-12);
+  }
+  EXPECT_STREQ(to_string(OpStatus::StrainChange), "strain_change");
+}
+
 TEST(ImprovePasses, DynamicRemeshingRunsThePassesOnlyWhenAskedTo) {
   // A curved sheet remeshed by its own sizing field: remesh() runs the quality passes with
-  // improve.dynamic and not without (the default); they relocate, keep the invariants and the
+  // improve.dynamic (the default) and not without; they relocate, keep the invariants and the
   // edge bound, and report the world displacement they caused.
   RemeshParams p;
   p.sizing.size_min = 0.03;
@@ -293,7 +362,7 @@ TEST(ImprovePasses, DynamicRemeshingRunsThePassesOnlyWhenAskedTo) {
   EXPECT_EQ(off.corner_splits, 0);
   EXPECT_EQ(off.improve_seconds, 0.0);
   p.improve.dynamic = true;
-  EXPECT_EQ(RemeshParams{}.improve.dynamic, false);
+  EXPECT_EQ(RemeshParams{}.improve.dynamic, true);
   const RemeshStats on = loom::remesh::remesh(b, p);
   EXPECT_GT(on.relocations, 10);
   EXPECT_GT(on.relocation_world_max, 0.0);

@@ -207,6 +207,15 @@ ClothMesh folded_square(double fold_deg) {
   return core::build_cloth_mesh(s);
 }
 
+// A 5x5 sheet with its interior vertices jittered in u by up to 0.04.
+ClothMesh jittered_sheet5(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  ClothMesh m = sheet(5);
+  for (VertexId v : m.mesh().vertices())
+    if (!m.mesh().is_border(v, true)) m.u(v) = core::Point2(m.u(v).x() + 0.04 * U(rng), m.u(v).y() + 0.04 * U(rng));
+  return m;
+}
+
 // The world point of the piecewise-linear surface of triangle (a, b, c) at material point u.
 Eigen::Vector3d surface_at(const ClothMesh& m, std::array<VertexId, 3> t, const Eigen::Vector2d& u) {
   Eigen::Vector2d p[3];
@@ -387,9 +396,7 @@ TEST(Collapse, WorldDeviationBoundsTheGapOverTheStar) {
   std::printf("seed %llu (LOOM_SEED)\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(-1, 1);
-  ClothMesh m = sheet(5);
-  for (VertexId v : m.mesh().vertices())  // jitter interior vertices in u
-    if (!m.mesh().is_border(v, true)) m.u(v) = core::Point2(m.u(v).x() + 0.04 * U(rng), m.u(v).y() + 0.04 * U(rng));
+  ClothMesh m = jittered_sheet5(rng);
   MeshOperations ops(m, RemeshParams{});
   int checked = 0;
   for (HalfedgeId h : m.mesh().halfedges()) {
@@ -422,7 +429,7 @@ TEST(Collapse, WorldDeviationBoundsTheGapOverTheStar) {
           const Eigen::Vector2d u = u0 + (double(p) / N) * (u1 - u0) + (double(q) / N) * (u2 - u0);
           // the new triangle holding u: the one whose smallest barycentric coordinate is largest
           double best = -1e300;
-          Eigen::Vector3d at;
+          Eigen::Vector3d at = Eigen::Vector3d::Zero();
           for (const auto& S : news) {
             Eigen::Vector2d a(m.u(S[0]).x(), m.u(S[0]).y()), b(m.u(S[1]).x(), m.u(S[1]).y()), c(m.u(S[2]).x(), m.u(S[2]).y());
             Eigen::Matrix2d D;
@@ -741,4 +748,84 @@ TEST(Relocate, MovesABoundaryVertexAlongItsSegmentOnly) {
   m.set_pinned(b, true);
   EXPECT_EQ(ops.relocate(b, {0.6, 0}), OpStatus::Pinned);
   EXPECT_TRUE(core::check_invariants(m, &ref).ok());
+}
+
+// Property: for random moves of the interior vertices of a jittered sheet with random heights
+// (the new world point on the old surface, as relocate() interpolates it), no point of the star
+// has a larger gap between the world maps before and after than star_world_deviation says (its
+// candidate points are complete) and the sampled gap comes close to it; an affine world map
+// gives 0.
+TEST(Relocate, WorldDeviationBoundsTheGapOverTheStar) {
+  const std::uint64_t seed = loom::test::test_seed(16104);
+  std::printf("seed %llu (LOOM_SEED)\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  ClothMesh m = jittered_sheet5(rng);
+  MeshOperations ops(m, RemeshParams{});
+  const auto uv = [&](VertexId a) { return Eigen::Vector2d(m.u(a).x(), m.u(a).y()); };
+  // The star's triangle holding u (largest smallest barycentric weight) and the map there.
+  const auto map_at = [&](const std::vector<std::array<VertexId, 3>>& tris, const Eigen::Vector2d& u, double* inside_out) {
+    double best = -1e300;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    for (const auto& S : tris) {
+      Eigen::Matrix2d D;
+      D << uv(S[1]) - uv(S[0]), uv(S[2]) - uv(S[0]);
+      const Eigen::Vector2d w = D.inverse() * (u - uv(S[0]));
+      const double inside = std::min({1 - w[0] - w[1], w[0], w[1]});
+      if (inside > best) {
+        best = inside;
+        at = surface_at(m, S, u);
+      }
+    }
+    if (inside_out) *inside_out = best;
+    return at;
+  };
+  int checked = 0;
+  double closest_ratio = 1;
+  for (VertexId v : m.mesh().vertices()) {
+    if (m.mesh().is_border(v, true)) continue;
+    std::vector<std::array<VertexId, 3>> star;
+    for (HalfedgeId g : CGAL::halfedges_around_target(v, m.mesh())) star.push_back(m.face_vertices(m.mesh().face(g)));
+    for (int trial = 0; trial < 4; ++trial) {
+      for (VertexId w : m.mesh().vertices()) m.x(w) = core::Point3(m.u(w).x(), m.u(w).y(), 0.1 * U(rng));
+      const Eigen::Vector2d u_old = uv(v), u_new = u_old + 0.08 * Eigen::Vector2d(U(rng), U(rng));
+      double inside = 0;
+      const Eigen::Vector3d x_new = map_at(star, u_new, &inside);
+      if (!(inside > 0.02)) continue;  // outside the star (or nearly): not a relocation
+      const Eigen::Vector3d x_old = ev3(m.x(v));
+      const double measured = ops.star_world_deviation(v, u_new, x_new);
+      // The old map on a dense sampling of the old star, then the new one at the same points.
+      std::vector<std::pair<Eigen::Vector2d, Eigen::Vector3d>> samples;
+      const int N = 30;
+      for (const auto& T : star)
+        for (int p = 0; p <= N; ++p)
+          for (int q = 0; p + q <= N; ++q) {
+            const Eigen::Vector2d u = uv(T[0]) + (double(p) / N) * (uv(T[1]) - uv(T[0])) + (double(q) / N) * (uv(T[2]) - uv(T[0]));
+            samples.emplace_back(u, surface_at(m, T, u));
+          }
+      m.u(v) = core::Point2(u_new.x(), u_new.y());
+      m.x(v) = core::Point3(x_new.x(), x_new.y(), x_new.z());
+      bool positive = true;
+      for (const auto& T : star) {
+        Eigen::Matrix2d D;
+        D << uv(T[1]) - uv(T[0]), uv(T[2]) - uv(T[0]);
+        positive = positive && D.determinant() > 0;
+      }
+      double largest = 0;
+      for (const auto& [u, x] : samples) largest = std::max(largest, (map_at(star, u, nullptr) - x).norm());
+      m.u(v) = core::Point2(u_old.x(), u_old.y());
+      m.x(v) = core::Point3(x_old.x(), x_old.y(), x_old.z());
+      if (!positive) continue;
+      EXPECT_LE(largest, measured * (1 + 1e-9) + 1e-12) << "seed " << seed << " vertex " << v.idx();
+      if (measured > 0) closest_ratio = std::min(closest_ratio, largest / measured);
+      // An affine map of the star into space moves nothing, wherever the vertex goes in it.
+      for (VertexId w : m.mesh().vertices())
+        m.x(w) = core::Point3(0.6 * m.u(w).x() + 0.8 * m.u(w).y(), 0.3, -0.8 * m.u(w).x() + 0.6 * m.u(w).y());
+      EXPECT_NEAR(ops.star_world_deviation(v, u_new, map_at(star, u_new, nullptr)), 0.0, 1e-13) << "seed " << seed;
+      ++checked;
+    }
+  }
+  std::printf("%d relocations checked; sampled gap / measured >= %.3f\n", checked, closest_ratio);
+  EXPECT_GT(checked, 20);
+  EXPECT_GT(closest_ratio, 0.8) << "seed " << seed << ": the sampling finds (nearly) the measured gap";
 }

@@ -195,17 +195,16 @@ ClothMesh folded_sheet(std::uint64_t seed, int n) {
 }
 
 double min_stretch_after_remesh(ClothMesh m, double size_min, double flip_bound, double collapse_bound,
-                                RemeshStats* st_out) {
+                                bool passes, RemeshStats* st_out) {
   auto ref = core::make_reference(m);
   RemeshParams p;
   p.sizing.size_min = size_min;
   p.sizing.size_max = 0.5;
   p.flip_max_world_deviation = flip_bound;
   p.collapse_max_world_deviation = collapse_bound;
-  // The operations' bounds alone: relocation's own bound (improve.max_world_deviation) measures
-  // the distance to the nearest point of the old star, which a vertex sliding across the fold
-  // keeps small (with the passes on, this sheet reaches a smallest principal stretch of 0.79).
-  p.improve.dynamic = false;
+  // With the quality passes, relocation's own bound (improve.max_world_deviation) applies too;
+  // it is left at its default whatever the operations' bounds are.
+  p.improve.dynamic = passes;
   RemeshStats st = remesh::remesh(m, p);
   auto rep = core::check_invariants(m, &ref);
   EXPECT_TRUE(rep.ok()) << core::format_violations(rep.violations);
@@ -220,7 +219,8 @@ double min_stretch_after_remesh(ClothMesh m, double size_min, double flip_bound,
 // Remeshing does not cut across a fold the sizing field cannot resolve: with the world-deviation
 // bounds no face ends up compressed, while without them the faces that straddle the fold are
 // (to about sin 15° = 0.26 of their material length across it). Sheets of 12-20 cells coarsened
-// to a finest size of 0.1 and 0.2, so that collapses (and flips) near the fold are wanted.
+// to a finest size of 0.1 and 0.2, so that collapses (and flips) near the fold are wanted;
+// with and without the quality passes.
 TEST(Remesher, FlipsAndCollapsesDoNotCutAcrossAnUnresolvedFold) {
   const std::uint64_t seed = test::test_seed(16103);
   std::cout << "seed " << seed << " (LOOM_SEED)\n";
@@ -228,15 +228,23 @@ TEST(Remesher, FlipsAndCollapsesDoNotCutAcrossAnUnresolvedFold) {
   long refused_flips = 0, refused_collapses = 0;
   double free_lowest = 1;
   for (int n : {12, 16, 20})
-    for (double size_min : {0.1, 0.2}) {
-      RemeshStats st;
-      const double guarded = min_stretch_after_remesh(folded_sheet(seed, n), size_min, 0.05, 0.1, &st);
-      EXPECT_GT(guarded, 0.999) << "seed " << seed << ", " << n << " cells, size_min " << size_min;
-      refused_flips += st.world_refused_flips;
-      refused_collapses += st.world_refused_collapses;
-      free_lowest = std::min(free_lowest, min_stretch_after_remesh(folded_sheet(seed, n), size_min, inf, inf, &st));
-      EXPECT_EQ(st.world_refused_flips + st.world_refused_collapses, 0);
-    }
+    for (double size_min : {0.1, 0.2})
+      for (bool passes : {false, true}) {
+        RemeshStats st;
+        const double guarded = min_stretch_after_remesh(folded_sheet(seed, n), size_min, 0.05, 0.1, passes, &st);
+        // With the passes, relocations compress the faces next to this fold a little: each move
+        // within improve.max_strain_change of its star's range, but that range can already hold
+        // a face that a flip of the passes compressed (flips are bounded by their world gap,
+        // not by strain). Seeds 1-5 reach 0.849-0.95 (0.26 with no bounds at all).
+        const double floor = passes ? 0.8 : 0.999;
+        EXPECT_GT(guarded, floor) << "seed " << seed << ", " << n << " cells, size_min " << size_min
+                                  << (passes ? ", quality passes on" : "");
+        refused_flips += st.world_refused_flips;
+        refused_collapses += st.world_refused_collapses;
+        free_lowest =
+            std::min(free_lowest, min_stretch_after_remesh(folded_sheet(seed, n), size_min, inf, inf, passes, &st));
+        EXPECT_EQ(st.world_refused_flips + st.world_refused_collapses, 0);
+      }
   std::cout << "refused " << refused_flips << " flips, " << refused_collapses << " collapses; without the bounds the "
             << "smallest principal stretch is " << free_lowest << "\n";
   EXPECT_GT(refused_collapses, 0) << "seed " << seed;

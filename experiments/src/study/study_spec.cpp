@@ -24,15 +24,20 @@ StudySpec load_study(const std::string& path) {
 
 namespace {
 
-// Mesh paths in the variant's scene become absolute, since the variant's scene file lives elsewhere.
-void absolutise_meshes(core::json& scene, const fs::path& dir) {
+// File paths in the variant's scene (every cloth's and obstacle's `mesh`, every cloth's
+// `material.data`) become absolute, since the variant's scene file lives elsewhere.
+void absolutise_paths(core::json& scene, const fs::path& dir) {
+  const auto absolutise = [&](core::json& holder, const char* key) {
+    if (!holder.is_object() || !holder.contains(key) || !holder[key].is_string()) return;
+    const fs::path p(holder[key].get<std::string>());
+    if (!p.empty() && p.is_relative()) holder[key] = fs::absolute(dir / p).lexically_normal().string();
+  };
   for (const char* list : {"cloths", "obstacles"}) {
     if (!scene.contains(list) || !scene[list].is_array()) continue;
-    for (auto& item : scene[list])
-      if (item.is_object() && item.contains("mesh") && item["mesh"].is_string()) {
-        fs::path p(item["mesh"].get<std::string>());
-        if (p.is_relative()) item["mesh"] = fs::absolute(dir / p).lexically_normal().string();
-      }
+    for (auto& item : scene[list]) {
+      absolutise(item, "mesh");
+      if (item.is_object() && item.contains("material")) absolutise(item["material"], "data");
+    }
   }
 }
 
@@ -59,7 +64,7 @@ std::vector<StudyRun> expand_study(const StudySpec& spec, const std::string& stu
     fs::path scene_path = fs::path(scene_rel).is_relative() ? fs::path(study_dir) / scene_rel : fs::path(scene_rel);
     if (!fs::exists(scene_path)) throw ConfigError("scenes", "scene file not found: " + scene_path.string());
     core::json base = core::read_json_file(scene_path.string());
-    absolutise_meshes(base, scene_path.parent_path());
+    absolutise_paths(base, scene_path.parent_path());
     if (spec.frames >= 0) base["end_frame"] = spec.frames;
     std::string stem = scene_path.stem().string();
 

@@ -8,6 +8,8 @@
 #include <array>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/remesh/params.hpp"
@@ -34,7 +36,10 @@ enum class OpStatus {
   OutsideStar,         // relocate: the target lies outside the vertex's star
   WorldDeviation,      // relocate: the world surface would move by more than
                        // improve.max_world_deviation; flip: by more than
-                       // flip_max_world_deviation (flip_world_deviation)
+                       // flip_max_world_deviation (flip_world_deviation); collapse: by more
+                       // than collapse_max_world_deviation (collapse_world_deviation)
+  StrainChange,        // relocate: a new face's principal stretch would leave the old star's
+                       // range by more than improve.max_strain_change
 };
 const char* to_string(OpStatus s);
 
@@ -123,19 +128,31 @@ class MeshOperations {
   // floor rising) nor the star's smallest metric angle by more than improve.smooth_min_gain_deg,
   // angles at forced corners left out (NoImprovement; forced_corner), or the star's world
   // surface would move by more than improve.max_world_deviation of its mean world edge length
-  // (WorldDeviation: the distance between the old and new star surfaces at their vertices, edge
-  // midpoints and centroids, each to the nearest triangle of the other). x, x0, v and the vertex sizing (or the
-  // analytic metric, when the transfer has one) are interpolated linearly in the old star
-  // triangle containing u.
+  // (WorldDeviation; star_world_deviation), or the principal stretches of the new faces would
+  // leave the old faces' range (star_stretch_range) by more than what is left of
+  // improve.max_strain_change around v (StrainChange): each accepted move charges its widening
+  // of the range to v and its neighbours, and a move is refused when the largest charge among
+  // them plus its own widening exceeds the bound, so repeated moves (smoothing sweeps) cannot
+  // compound it within one MeshOperations' lifetime (the remesher's; the trial copy of a corner
+  // split has its own, fresh budget). x, x0, v and the vertex sizing (or the analytic
+  // metric, when the transfer has one) are interpolated linearly in the old star triangle
+  // containing u.
   OpStatus relocate(core::VertexId v, const Eigen::Vector2d& u);
 
-  // The relocation's world-deviation bound (WorldDeviation above): the distance between the
-  // star of v and the same star with v at x_new, and the star's mean world edge length. With
-  // stop_above, the search stops at the first sample farther than it and returns that sample's
-  // distance (some value > stop_above), so only the comparison with stop_above is exact.
-  double star_world_deviation(core::VertexId v, const Eigen::Vector3d& x_new,
-                              double stop_above = std::numeric_limits<double>::infinity()) const;
+  // The relocation's world-deviation measure (WorldDeviation above): the largest distance (m)
+  // between the world maps u -> x of v's star before and after moving v to material point u_new
+  // and world point x_new, at the same material points (the vertices of the two triangulations'
+  // common refinement, as in collapse_world_deviation). A vertex sliding in its star along a
+  // cloth mapped affinely from u changes nothing; one sliding across a fold does, even where
+  // the folded surface passes near its new position.
+  double star_world_deviation(core::VertexId v, const Eigen::Vector2d& u_new, const Eigen::Vector3d& x_new) const;
   double star_mean_edge(core::VertexId v) const;
+  // The smallest and largest principal stretch (singular values of the world-against-material
+  // deformation gradient) over the faces of v's star, with v at material point u and world point
+  // x (its own place when both are omitted).
+  std::pair<double, double> star_stretch_range(core::VertexId v) const;
+  std::pair<double, double> star_stretch_range(core::VertexId v, const Eigen::Vector2d& u,
+                                               const Eigen::Vector3d& x) const;
 
   // Calls of flip() and collapse() refused for WorldDeviation since construction (the remesher
   // reports them: RemeshStats::world_refused_flips, world_refused_collapses).
@@ -148,6 +165,10 @@ class MeshOperations {
   AttributeTransfer transfer_;
   bool flip_size_guard_ = false;
   long world_refused_flips_ = 0, world_refused_collapses_ = 0;
+  // Per vertex index: the widening of the stretch range that accepted relocations have caused
+  // in faces around it since construction (relocate's StrainChange budget).
+  std::vector<double> strain_drift_;
+  double strain_drift(core::VertexId v) const;
 };
 
 // Largest cosine of the angles of the triangle (a, b, c) measured in the metric M (1 when

@@ -35,13 +35,16 @@ struct SizingParams {
 struct ImproveParams {
   // Run the passes in dynamic remeshing (every frame of a simulation) too, with the smoothing
   // threshold dynamic_below_deg. Static remeshing (loom remesh, remesh_static) always runs them.
-  // Off by default. With them every shipped scene meets issue 16's dynamic quality targets at
-  // every frame for about 1% of the wall time (docs/STUDIES.md, remesh_quality). The stretch
-  // peaks of contact scenes came from flips and collapses across unresolved folds (now refused:
-  // flip_max_world_deviation, collapse_max_world_deviation) and from contact iterations that
-  // overshoot (integrator.contact_trust_region). The latter still gives sphere_sweep a peak of
-  // 3.8 at frame 60 with the passes on (1.9 off) at the default trust region.
-  bool dynamic = false;
+  // On by default since issue 16's third follow-up: with them every shipped scene meets the
+  // issue's dynamic quality targets at every frame for 0.6-1.8% of the wall time
+  // (docs/STUDIES.md, remesh_quality). What kept them off were contact stretch peaks, which came
+  // from flips and collapses across unresolved folds (refused since: flip_max_world_deviation,
+  // collapse_max_world_deviation) and from relocations that slid a vertex across a fold:
+  // max_world_deviation then measured the distance to the nearest point of the old surface,
+  // which such a slide keeps small (sphere_sweep peaked at 3.8 with the passes on, 1.9 off). It
+  // measures the gap at the same material point now, and max_strain_change bounds the strain a
+  // relocation may create.
+  bool dynamic = true;
   // Smoothing: sweeps of vertex relocation (MeshOperations::relocate) over the vertices of the
   // worst elements, each sweep followed by the Delaunay flips. 0 turns smoothing off.
   int smooth_sweeps = 8;
@@ -77,10 +80,24 @@ struct ImproveParams {
   // (almost) nothing left to move.
   double smooth_min_gain_deg = 0.25;
   // A relocation may move the cloth's world surface in the star by at most this fraction of the
-  // star's mean world edge length (largest distance between the old and the new star surfaces,
-  // measured at their vertices, edge midpoints and centroids): a vertex slides along a flat or
-  // gently curved cloth but does not cut across a fold.
+  // star's mean world edge length (MeshOperations::star_world_deviation: the largest distance
+  // between the old and the new world maps at the same material point): a vertex slides along
+  // a flat or gently curved cloth but not across a fold. The measure was the distance to the
+  // nearest point of the other surface until issue 16's third follow-up; that let a vertex slide
+  // across a 150-degree fold (the folded surface passes near its new position) and compress the
+  // faces that then straddle it to 0.79 of their material length.
   double max_world_deviation = 0.02;
+  // A relocation may not create strain the cloth did not have: every principal stretch of the
+  // new star's faces (world against material) lies within the range of the old star's, widened
+  // by at most this much, counting what earlier moves charged to the vertex and its neighbours
+  // (MeshOperations::relocate). It bounds each move and the sum of the moves, not what the
+  // passes' flips add (they are bounded by their world gap): next to an unresolved 150-degree
+  // fold, faces still reach 0.85-0.95 of their length with the passes (remesher_test). It is a
+  // safety bound; the same-point gap above does most of the work. At 0.01 it refused moves the
+  // quality targets need (worst-frame minimum metric angle 13.6-17.9° in five shipped scenes),
+  // at 0.03 still some (15.9° in sphere_sweep_fast, 17.7° in box_sweep); at 0.1 every scene
+  // meets them (docs/STUDIES.md, remesh_quality).
+  double max_strain_change = 0.1;
   // Final quality edge swap: sweeps flipping interior edges whose two triangles' smallest
   // metric angle rises by more than swap_min_gain_deg (edge sizes guarded). 0 turns it off.
   int swap_sweeps = 2;
@@ -159,7 +176,7 @@ void visit(V& v, SizingParams& p) {
 
 template <class V>
 void visit(V& v, ImproveParams& p) {
-  v.field("dynamic", p.dynamic, "run the quality passes in every frame's remesh too (research option)");
+  v.field("dynamic", p.dynamic, "run the quality passes in every frame's remesh too");
   v.field("smooth_sweeps", p.smooth_sweeps, core::Range::at_least(0), "",
           "vertex-relocation sweeps over the worst elements after the collapse loop (0: off)");
   v.field("smooth_below_deg", p.smooth_below_deg, core::Range::closed(0, 60), "deg",
@@ -178,6 +195,8 @@ void visit(V& v, ImproveParams& p) {
           "smallest rise of a star's smallest metric angle a relocation needs");
   v.field("max_world_deviation", p.max_world_deviation, core::Range::nonnegative(), "",
           "largest change of the world surface a relocation may cause, in star mean edge lengths");
+  v.field("max_strain_change", p.max_strain_change, core::Range::nonnegative(), "",
+          "how far a relocated star's principal stretches may leave the old star's range");
   v.field("swap_sweeps", p.swap_sweeps, core::Range::at_least(0), "",
           "final quality edge-swap sweeps (0: off)");
   v.field("swap_min_gain_deg", p.swap_min_gain_deg, core::Range::positive(), "deg",

@@ -297,3 +297,23 @@ TEST(RenderRunDir, IndexOrdersObstaclesByNumberAndIgnoresOtherFiles) {
     EXPECT_EQ(e.line(), 2);
   }
 }
+
+// A frame of a scene with several cloths: every cloth file (NNNNN.obj, NNNNN_cloth1.obj, ...)
+// is drawn, in cloth order, and frames the run; a gap in the numbering ends the list.
+TEST(RenderRunDir, EveryClothOfAFrameIsLoaded) {
+  const std::string dir = loom::test::temp_dir() + "/run";
+  fs::create_directories(dir + "/frames");
+  loom::test::write_text(dir + "/frames", "00000.obj", sheet_obj(2, 0.0, 0.0));
+  loom::test::write_text(dir + "/frames", "00000_cloth1.obj", sheet_obj(3, 1.0, 0.0));
+  loom::test::write_text(dir + "/frames", "00000_cloth3.obj", sheet_obj(4, 5.0, 0.0));  // no cloth2: not read
+  const RunIndex index = index_run(dir);
+  EXPECT_EQ(index.frames, (std::vector<int>{0})) << "further cloths are not frames";
+  ASSERT_EQ(cloth_frame_paths(dir, 0).size(), 2u);
+  const FrameGeometry g = load_frame(index, 0);
+  ASSERT_EQ(g.cloth.x.size(), 9u + 16u);
+  ASSERT_EQ(g.cloth.tris.size(), 8u + 18u);
+  EXPECT_EQ(g.cloth.tris[8][0], 9) << "the second cloth's indices follow the first's vertices";
+  EXPECT_EQ(g.cloth.x[9].x(), 1.0);
+  EXPECT_EQ(g.cloth.u.size(), g.cloth.x.size());
+  EXPECT_NEAR(run_bounds(index, true).hi.x(), 1.4, 1e-12) << "the second cloth frames the run";
+}

@@ -86,8 +86,6 @@ TEST(Scene, OutOfRangeValuesAreRejected) {
 
 TEST(Scene, StructuralErrors) {
   expect_config_error(R"({"cloths": []})", "cloths", "at least one cloth");
-  expect_config_error(R"({"cloths": [{"sheet": {}}, {"sheet": {}}]})", "cloths",
-                      "collisions between different cloths are not supported yet");
   expect_config_error(R"({"cloths": [{}]})", "cloths[0].mesh", "exactly one of");
   expect_config_error(R"({"cloths": [{"sheet": {}}], "handles": [{"cloth": 3, "vertices": [0]}]})", "handles",
                       "names cloth 3");

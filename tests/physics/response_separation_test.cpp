@@ -131,8 +131,9 @@ TEST(Separation, CrossingSheetsGoToTheirPreRemeshSides) {
     for (int i = 3; i < 6; ++i) c.u(i, 0) += 5.0;  // B's material region
     ASSERT_EQ(self_pairs(c), 1);
     // Before remeshing, B lay 0.1 above (or below) A.
-    PreRemeshLookup lookup = [above](const Eigen::Vector2d& u, Vec3& px, Vec3& pn) {
-      const bool b = u.x() > 2.5;
+    PreRemeshLookup lookup = [above](int face, const Eigen::Vector2d& u, Vec3& px, Vec3& pn) {
+      const bool b = face == 1;
+      EXPECT_EQ(b, u.x() > 2.5) << "the lookup's face and material point disagree";
       px = Vec3(b ? u.x() - 5 : u.x(), u.y(), b ? 0.1 * above : 0.0);
       pn = Vec3::UnitZ();
       return true;
@@ -281,4 +282,73 @@ TEST(Separation, BadInputsAreRefused) {
   EXPECT_THROW(separate(e.view(), {o}, SeparationParams{}, ConstraintSolverParams{}), Error);
   SeparationCloth missing;
   EXPECT_THROW(separate(missing, {}, SeparationParams{}, ConstraintSolverParams{}), Error);
+}
+
+// Several cloths merged (cloth_of): the own cloth's face is separated from another cloth's face
+// on the side the lookup gives while the other cloth, pinned by the caller, stays; pairs of two
+// other cloths and, without self_collisions, pairs within the own cloth are not looked for.
+TEST(Separation, BetweenClothsOnlyTheOwnClothsPairsAreSeparated) {
+  const double delta = 0.003;
+  core::MatX3 x(12, 3);
+  x << -1, -1, 0, 1, -1, 0, 0, 1, 0,                        // face 0, cloth 0 (own), in z = 0
+      -0.5, -0.2, 0.05, 0.5, -0.2, 0.05, 0.0, 0.3, -0.05,   // face 1, cloth 1, crossing face 0
+      5 - 1, -1, 0, 5 + 1, -1, 0, 5, 1, 0,                  // face 2, cloth 1, at x = 5
+      5 - 0.5, -0.2, 0.05, 5 + 0.5, -0.2, 0.05, 5, 0.3, -0.05;  // face 3, cloth 2, crossing face 2
+  core::MatX3i f(4, 3);
+  f << 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11;
+  Cloth c = cloth_of(x, f);
+  const std::vector<int> cloth_of_vertex = {0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 2, 2};
+  for (int i = 3; i < 12; ++i) c.pinned[i] = 1;  // the other cloths are held
+  ASSERT_EQ(self_pairs(c), 2);
+  // Before the remesh the own cloth lay 0.1 below the other one at every material point.
+  PreRemeshLookup lookup = [&](int face, const Eigen::Vector2d& u, Vec3& px, Vec3& pn) {
+    px = Vec3(u.x(), u.y(), cloth_of_vertex[f(face, 0)] == 0 ? -0.1 : 0.0);
+    pn = Vec3::UnitZ();
+    return true;
+  };
+  SeparationCloth view = c.view();
+  view.cloth_of = &cloth_of_vertex;
+  view.own = 0;
+  SeparationParams p = params_with(delta);
+  p.self_collisions = false;
+  const core::MatX3 start = c.x;
+  SeparationReport r = separate(view, {}, p, ConstraintSolverParams{}, &lookup);
+  EXPECT_TRUE(r.converged) << "the pair of cloths 1 and 2 is not this separation's";
+  EXPECT_EQ(r.remaining_self, 0);
+  EXPECT_EQ(r.unsolvable, 0);
+  EXPECT_TRUE(c.x.bottomRows(9) == start.bottomRows(9)) << "the other cloths do not move";
+  // Every vertex of face 1 lies above the own face's plane (the δ margin holds along the normal
+  // frozen at the start of the round; the face may tilt a little in the solve).
+  const Vec3 a0 = c.x.row(0), an = (Vec3(c.x.row(1)) - a0).cross(Vec3(c.x.row(2)) - a0).normalized();
+  for (int i = 3; i < 6; ++i) EXPECT_GT(an.dot(Vec3(c.x.row(i)) - a0), 0.2 * delta) << "vertex " << i;
+  collision::SweptMesh cm(Eigen::MatrixXi(c.faces.topRows(2)), 12);
+  EXPECT_TRUE(collision::self_intersecting_face_pairs(cm, Eigen::MatrixXd(c.x)).empty());
+  // A cloth_of of the wrong length is refused.
+  const std::vector<int> short_list = {0, 0};
+  view.cloth_of = &short_list;
+  try {
+    separate(view, {}, p, ConstraintSolverParams{}, &lookup);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cloth_of"), std::string::npos) << e.what();
+  }
+}
+
+// Within the own cloth, a crossing pair is separated only with self_collisions.
+TEST(Separation, BetweenClothsTheOwnClothsSelfPairsFollowSelfCollisions) {
+  core::MatX3 x(6, 3);
+  x << -1, -1, 0, 1, -1, 0, 0, 1, 0, -0.5, -0.2, 0.05, 0.5, -0.2, 0.05, 0.0, 0.3, -0.05;
+  core::MatX3i f(2, 3);
+  f << 0, 1, 2, 3, 4, 5;
+  const std::vector<int> one_cloth(6, 0);
+  for (bool self : {false, true}) {
+    Cloth c = cloth_of(x, f);
+    SeparationCloth view = c.view();
+    view.cloth_of = &one_cloth;
+    SeparationParams p = params_with(0.003);
+    p.self_collisions = self;
+    SeparationReport r = separate(view, {}, p, ConstraintSolverParams{});
+    EXPECT_EQ(r.pairs > 0, self) << "self_collisions " << self;
+    EXPECT_EQ(self_pairs(c), self ? 0 : 1) << "self_collisions " << self;
+  }
 }

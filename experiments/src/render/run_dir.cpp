@@ -80,6 +80,16 @@ std::string cloth_frame_path(const std::string& run_dir, int frame) {
   return (frames_dir(run_dir) / (frame_name(frame) + ".obj")).string();
 }
 
+std::vector<std::string> cloth_frame_paths(const std::string& run_dir, int frame) {
+  std::vector<std::string> out = {cloth_frame_path(run_dir, frame)};
+  for (int k = 1;; ++k) {
+    const fs::path p = frames_dir(run_dir) / (frame_name(frame) + "_cloth" + std::to_string(k) + ".obj");
+    if (!fs::exists(p)) break;
+    out.push_back(p.string());
+  }
+  return out;
+}
+
 std::vector<std::string> obstacle_frame_paths(const RunIndex& index, int frame) {
   auto it = index.obstacles.find(frame);
   return it == index.obstacles.end() ? std::vector<std::string>{} : it->second;
@@ -91,6 +101,18 @@ FrameGeometry load_frame(const RunIndex& index, int frame) {
   const std::string cloth = cloth_frame_path(index.dir, frame);
   if (!fs::exists(cloth)) throw Error("frame " + std::to_string(frame) + " does not exist (" + cloth + ")");
   g.cloth = core::read_obj_soup(cloth);  // without vt only a flat cloth has material coordinates
+  const std::vector<std::string> paths = cloth_frame_paths(index.dir, frame);
+  for (std::size_t k = 1; k < paths.size(); ++k) {  // further cloths, appended
+    const core::TriangleSoup more = core::read_obj_soup(paths[k]);
+    const int o = static_cast<int>(g.cloth.x.size());
+    g.cloth.x.insert(g.cloth.x.end(), more.x.begin(), more.x.end());
+    g.cloth.u.insert(g.cloth.u.end(), more.u.begin(), more.u.end());
+    for (auto t : more.tris) g.cloth.tris.push_back({t[0] + o, t[1] + o, t[2] + o});
+    // source lines stay one per element (0: not from the first file's lines)
+    if (g.cloth.tri_line.size() == static_cast<std::size_t>(g.cloth.tris.size() - more.tris.size()))
+      g.cloth.tri_line.resize(g.cloth.tris.size(), 0);
+    if (g.cloth.x_line.size() == static_cast<std::size_t>(o)) g.cloth.x_line.resize(g.cloth.x.size(), 0);
+  }
   // Obstacles need no material coordinates: accept any shape when deriving the unused u.
   core::ObjReadOptions obstacle_opt;
   obstacle_opt.ignore_vt = true;
@@ -126,7 +148,7 @@ Bounds scan_obj_bounds(const std::string& path) {
 Bounds run_bounds(const RunIndex& index, bool cloth_only) {
   Bounds b;
   for (int f : index.frames) {
-    b.add(scan_obj_bounds(cloth_frame_path(index.dir, f)));
+    for (const auto& p : cloth_frame_paths(index.dir, f)) b.add(scan_obj_bounds(p));
     if (cloth_only) continue;
     for (const auto& p : obstacle_frame_paths(index, f)) b.add(scan_obj_bounds(p));
   }

@@ -7,6 +7,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/core/material_grid.hpp"
 #include "loom/experiments/sim/mesh_obstacle_query.hpp"
+#include "loom/physics/cloth_group.hpp"
 #include "loom/remesh/quality.hpp"
 #include "loom/remesh/remesher.hpp"
 #include "loom/remesh/size_spec.hpp"
@@ -29,6 +30,25 @@ bool locate_before(const core::MaterialGrid& grid, const physics::State& s, cons
   const Eigen::Vector3d p0 = s.x.row(s.faces(f, 0)).transpose(), p1 = s.x.row(s.faces(f, 1)).transpose(),
                         p2 = s.x.row(s.faces(f, 2)).transpose();
   x = w[0] * p0 + w[1] * p1 + w[2] * p2;
+  n = (p1 - p0).cross(p2 - p0);
+  if (!(n.norm() > 0)) return false;
+  n.normalize();
+  return true;
+}
+
+// The world point and unit normal of face f of state s at material point u (barycentric in
+// the face's material triangle, extrapolated outside it).
+bool point_in_face(const physics::State& s, int f, const Eigen::Vector2d& u, Eigen::Vector3d& x, Eigen::Vector3d& n) {
+  const Eigen::Vector2d a = s.u.row(s.faces(f, 0)).transpose(), b = s.u.row(s.faces(f, 1)).transpose(),
+                        d = s.u.row(s.faces(f, 2)).transpose();
+  const double det = (b - a).x() * (d - a).y() - (b - a).y() * (d - a).x();
+  if (!(std::abs(det) > 0)) return false;
+  const Eigen::Vector2d r = u - a;
+  const double wb = (r.x() * (d - a).y() - r.y() * (d - a).x()) / det;
+  const double wd = ((b - a).x() * r.y() - (b - a).y() * r.x()) / det;
+  const Eigen::Vector3d p0 = s.x.row(s.faces(f, 0)).transpose(), p1 = s.x.row(s.faces(f, 1)).transpose(),
+                        p2 = s.x.row(s.faces(f, 2)).transpose();
+  x = (1 - wb - wd) * p0 + wb * p1 + wd * p2;
   n = (p1 - p0).cross(p2 - p0);
   if (!(n.norm() > 0)) return false;
   n.normalize();
@@ -130,13 +150,34 @@ bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   std::vector<physics::response::SeparationObstacle> obstacles;
   for (int k = 0; k < obstacles_.size(); ++k) obstacles.push_back({obstacles_.positions(k, t), obstacles_.triangles(k)});
   const core::MaterialGrid grid(before.u, before.faces);
-  const physics::response::PreRemeshLookup lookup = [&grid, &before](const Eigen::Vector2d& u, Eigen::Vector3d& x,
-                                                                     Eigen::Vector3d& n) {
-    return locate_before(grid, before, u, x, n);
-  };
   const core::MatX3 start = s.x;
-  physics::response::SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
-  physics::response::SeparationReport r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);
+  physics::response::SeparationReport r;
+  if (sim.num_cloths() == 1) {
+    const physics::response::PreRemeshLookup lookup = [&grid, &before](int, const Eigen::Vector2d& u,
+                                                                       Eigen::Vector3d& x, Eigen::Vector3d& n) {
+      return locate_before(grid, before, u, x, n);
+    };
+    physics::response::SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
+    r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);
+  } else {
+    // Separated from the other cloths too (held in place: pinned in the merged arrays). Their
+    // faces did not change in this remesh, so their "pre-remesh" point is the one in that face.
+    std::vector<const physics::State*> all;
+    for (int k = 0; k < sim.num_cloths(); ++k) all.push_back(&sim.state(k));
+    physics::ClothGroup group = physics::group_cloths(all);
+    physics::State& m = group.merged;
+    for (int v = 0; v < m.num_vertices(); ++v)
+      if (group.cloth_of[v] != c) m.pinned[v] = 1;
+    const physics::response::PreRemeshLookup lookup = [&](int face, const Eigen::Vector2d& u, Eigen::Vector3d& x,
+                                                          Eigen::Vector3d& n) {
+      const auto [cl, f] = group.locate_face(face);
+      if (cl == c) return locate_before(grid, before, u, x, n);
+      return point_in_face(m, face, u, x, n);
+    };
+    physics::response::SeparationCloth cloth{&m.x, &m.u, &m.faces, &m.mass, &m.pinned, &group.cloth_of, c};
+    r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);
+    s.x = m.x.middleRows(group.offset[c], s.num_vertices());
+  }
   for (int v = 0; v < s.num_vertices(); ++v)
     if (s.x.row(v) != start.row(v)) s.x0.row(v) = s.x.row(v);
   separation_totals_.pairs += r.pairs;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "loom/core/errors.hpp"
 #include "loom/core/parallel.hpp"
 
 namespace loom::physics::collision {
@@ -77,10 +78,22 @@ void sort_impacts(std::vector<Impact>& v) {
 }  // namespace
 
 std::vector<Impact> self_impacts(SweptMesh& mesh, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1,
-                                 const CcdParams& params, const std::vector<std::uint8_t>* active) {
+                                 const CcdParams& params, const std::vector<std::uint8_t>* active,
+                                 const std::vector<int>* group) {
   mesh.update(x0, x1, 0.0);
-  const CandidatePairs c = self_candidate_pairs(mesh);
   const auto& F = mesh.faces();
+  CandidatePairs c;
+  if (group) {  // a primitive's vertices all lie in one group: compare one vertex of each
+    const std::vector<int>& g = *group;
+    if (static_cast<int>(g.size()) != mesh.vertex_count())
+      throw Error("self impacts: " + std::to_string(g.size()) + " group entries for " +
+                  std::to_string(mesh.vertex_count()) + " vertices");
+    c = self_candidate_pairs(
+        mesh, [&](int v, int f) { return g[v] != g[F(f, 0)]; },
+        [&](int e, int h) { return g[mesh.edges()[e][0]] != g[mesh.edges()[h][0]]; });
+  } else {
+    c = self_candidate_pairs(mesh);
+  }
   auto ref = [&](int v) { return Ref{&x0, &x1, v, false}; };
   auto any_active = [&](int a, int b, int d, int e) {
     return !active || (*active)[a] || (*active)[b] || (*active)[d] || (*active)[e];

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "loom/core/errors.hpp"
 #include "loom/physics/collision/impacts.hpp"
 #include "loom/physics/response/separation.hpp"
 
@@ -78,7 +79,10 @@ Vec3 lerp(const MatX3& a, const MatX3& b, int i, double t) {
 std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& faces,
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
                                  const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh,
-                                 const std::vector<std::uint8_t>* active) {
+                                 const std::vector<std::uint8_t>* active, const std::vector<int>* cloth_of) {
+  if (cloth_of && static_cast<int>(cloth_of->size()) != x.rows())
+    throw Error("find_impacts: " + std::to_string(cloth_of->size()) + " cloth_of entries for " +
+                std::to_string(x.rows()) + " vertices");
   std::vector<Impact> out;
   const Eigen::MatrixXd cx0 = x0, cx1 = x;
   std::unique_ptr<collision::SweptMesh> own_cloth;
@@ -87,8 +91,9 @@ std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& 
     cloth_mesh = own_cloth.get();
   }
   collision::SweptMesh& cm = *cloth_mesh;
-  if (self_collisions) {
-    for (const collision::Impact& c : collision::self_impacts(cm, cx0, cx1, ccd, active)) {
+  if (self_collisions || cloth_of) {
+    for (const collision::Impact& c :
+         collision::self_impacts(cm, cx0, cx1, ccd, active, self_collisions ? nullptr : cloth_of)) {
       auto pos = [&](int k, double t) { return lerp(x0, x, c.vertices[k], t); };
       out.push_back(make_impact(c, c.vertices, pos, true));
     }
@@ -135,7 +140,8 @@ int find_root(std::vector<int>& p, int i) {
 
 ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obstacles, double dt,
                                  const CollisionParams& cp, const ConstraintSolverParams& solver,
-                                 const collision::CcdParams& ccd, collision::SweptMesh* cached_mesh) {
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cached_mesh,
+                                 const std::vector<int>* cloth_of) {
   ImpactZoneReport rep;
   const int n = s.num_vertices();
   const MatX3 predicted = s.x;
@@ -157,7 +163,7 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
     // After the first round only pairs with a vertex the last solve moved can have changed.
     auto t0 = Clock::now();
     std::vector<Impact> found = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh,
-                                             round > 0 ? &moved : nullptr);
+                                             round > 0 ? &moved : nullptr, cloth_of);
     rep.seconds_detection += seconds_since(t0);
     rep.rounds = round + 1;
     if (found.empty()) {
@@ -169,6 +175,11 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
     std::fill(moved.begin(), moved.end(), 0);
     for (const Impact& im : found) {
       rep.self_impacts += im.self;
+      if (im.self && cloth_of) {
+        bool between = false;
+        for (int k = 1; k < 4; ++k) between |= (*cloth_of)[im.cloth[k]] != (*cloth_of)[im.cloth[0]];
+        rep.between_impacts += between;
+      }
       for (int v : im.cloth)
         if (v >= 0) moved[v] = 1;
     }
@@ -231,7 +242,8 @@ ImpactZoneReport resolve_impacts(State& s, const std::vector<ObstacleStep>& obst
   }
   if (!rep.converged) {  // the last round's solve may have cleared the trajectories: look again
     const auto t0 = Clock::now();
-    const std::vector<Impact> left = find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh, &moved);
+    const std::vector<Impact> left =
+        find_impacts(s.x0, s.x, s.faces, obstacles, cp.self_collisions, ccd, &cloth_mesh, &moved, cloth_of);
     rep.converged = left.empty();
     if (!rep.converged)  // name where it still collides
       for (int v : left.front().cloth)

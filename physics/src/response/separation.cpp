@@ -205,6 +205,11 @@ Eigen::Vector2d material_point(const SeparationCloth& cloth, int f, const Vec3& 
   return u;
 }
 
+template <class Pred>
+void drop_if(std::vector<std::array<int, 2>>& pairs, Pred pred) {
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(), pred), pairs.end());
+}
+
 // +1 when face f belongs on the positive side of face g's normal. With a lookup, from the
 // pre-remesh mesh at the material points of both faces where they now meet: those two points
 // are (nearly) the same world point now, and before the remesh one lay on one side of the other;
@@ -217,7 +222,7 @@ double pair_side(const SeparationCloth& cloth, int f, int g, const PreRemeshLook
   if (lookup && *lookup) {
     const Vec3 p = meeting_point(*cloth.x, *cloth.faces, f, g);
     Vec3 xf, nf, xg, ng;
-    if ((*lookup)(material_point(cloth, f, p), xf, nf) && (*lookup)(material_point(cloth, g, p), xg, ng)) {
+    if ((*lookup)(f, material_point(cloth, f, p), xf, nf) && (*lookup)(g, material_point(cloth, g, p), xg, ng)) {
       double s = sign_of(ng.dot(xf - xg));
       if (s == 0) s = -sign_of(nf.dot(xg - xf));
       if (s != 0) return s;
@@ -326,8 +331,9 @@ SeparationReport separate(const SeparationCloth& cloth, const std::vector<Separa
   if (!cloth.x || !cloth.u || !cloth.faces || !cloth.mass || !cloth.pinned)
     throw Error("separation: the cloth arrays are not all given");
   const int n = static_cast<int>(cloth.x->rows());
-  if (cloth.u->rows() != n || cloth.mass->size() != n || static_cast<int>(cloth.pinned->size()) != n)
-    throw Error("separation: u, mass and pinned must have one row per vertex (" + std::to_string(n) + ")");
+  if (cloth.u->rows() != n || cloth.mass->size() != n || static_cast<int>(cloth.pinned->size()) != n ||
+      (cloth.cloth_of && static_cast<int>(cloth.cloth_of->size()) != n))
+    throw Error("separation: u, mass, pinned (and cloth_of) must have one row per vertex (" + std::to_string(n) + ")");
   for (int f = 0; f < cloth.faces->rows(); ++f)
     for (int k = 0; k < 3; ++k)
       if ((*cloth.faces)(f, k) < 0 || (*cloth.faces)(f, k) >= n)
@@ -354,12 +360,20 @@ SeparationReport separate(const SeparationCloth& cloth, const std::vector<Separa
     const Eigen::MatrixXd cx = dense(x);
     obs.clear();
     int count = 0;
+    const std::vector<int>* group = cloth.cloth_of;
+    auto own = [&](int f) { return !group || (*group)[faces(f, 0)] == cloth.own; };
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
       obs.push_back(collision::intersecting_face_pairs(cm, cx, oms[k], ox[k]));
+      if (group) drop_if(obs.back(), [&](const std::array<int, 2>& p) { return !own(p[0]); });
       count += static_cast<int>(obs.back().size());
     }
     self.clear();
-    if (params.self_collisions) self = collision::self_intersecting_face_pairs(cm, cx);
+    if (params.self_collisions || group) self = collision::self_intersecting_face_pairs(cm, cx);
+    if (group)  // pairs with a face of the own cloth; within it only with self_collisions
+      drop_if(self, [&](const std::array<int, 2>& p) {
+        const int a = (*group)[faces(p[0], 0)], b = (*group)[faces(p[1], 0)];
+        return (a != cloth.own && b != cloth.own) || (a == b && !params.self_collisions);
+      });
     return count + static_cast<int>(self.size());
   };
 

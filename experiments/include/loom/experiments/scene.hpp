@@ -307,11 +307,6 @@ void visit(V& v, Scene& s) {
   v.object("solver", s.solver, "augmented-Lagrangian solver");
   v.object("collision", s.collision, "collisions");
   v.check(!s.cloths.empty() || !V::reading, "cloths", "a scene needs at least one cloth");
-  // Contacts between different cloths are neither detected nor resolved yet (each cloth is its
-  // own implicit system): refuse such scenes instead of letting cloths pass through each other.
-  v.check(s.cloths.size() <= 1 || !s.collision.enabled || !V::reading, "cloths",
-          "collisions between different cloths are not supported yet: use one cloth per scene, or "
-          "set collision.enabled to false");
   for (std::size_t i = 0; i < s.handles.size(); ++i)
     v.check(s.handles[i].cloth < static_cast<int>(s.cloths.size()), "handles",
             "handles[" + std::to_string(i) + "].cloth names cloth " +

@@ -26,11 +26,15 @@ struct RunIndex {
 RunIndex index_run(const std::string& run_dir);
 
 std::string cloth_frame_path(const std::string& run_dir, int frame);
+// Every cloth file of the frame: cloth 0 (cloth_frame_path), then NNNNN_clothK.obj for
+// K = 1, 2, ... while they exist (a scene with several cloths).
+std::vector<std::string> cloth_frame_paths(const std::string& run_dir, int frame);
 // Obstacle files of the frame, ordered by obstacle index K.
 std::vector<std::string> obstacle_frame_paths(const RunIndex& index, int frame);
 
 // Reads the cloth and the obstacles of a frame with core::read_obj_soup. The cloth's material
-// coordinates come from vt (or its plane when it has no vt and is flat).
+// coordinates come from vt (or its plane when it has no vt and is flat). Several cloths are
+// drawn as one: their soups are concatenated in cloth order.
 // Throws loom::ParseError / loom::Error naming the file for a malformed or missing frame.
 FrameGeometry load_frame(const RunIndex& index, int frame);
 

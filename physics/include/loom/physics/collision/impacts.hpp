@@ -31,8 +31,12 @@ struct Impact {
 // Impacts within one mesh (adjacent primitives skipped), sorted by (kind, vertices). With
 // `active` (one flag per vertex), only pairs with at least one active vertex are tested: after a
 // response has moved some vertices, the pairs of unmoved vertices have unchanged trajectories.
+// With `group` (one entry per vertex: which cloth of several merged into one mesh it belongs to),
+// only pairs of primitives of two different groups are tested (contact between cloths without
+// self collisions); the pairs kept are those of the unfiltered search, in the same order.
 std::vector<Impact> self_impacts(SweptMesh& mesh, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1,
-                                 const CcdParams& params = {}, const std::vector<std::uint8_t>* active = nullptr);
+                                 const CcdParams& params = {}, const std::vector<std::uint8_t>* active = nullptr,
+                                 const std::vector<int>* group = nullptr);
 // Impacts between mesh a (x0 -> x1) and mesh b (y0 -> y1): a's vertices against b's faces, b's
 // vertices against a's faces, a's edges against b's edges. `active` flags a's vertices as above.
 std::vector<Impact> impacts_between(SweptMesh& a, const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, SweptMesh& b,

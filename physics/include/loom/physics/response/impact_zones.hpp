@@ -55,6 +55,7 @@ struct ImpactZoneReport {
   int rounds = 0;             // detect/solve rounds performed
   int impacts = 0;            // impacts found, summed over rounds
   int self_impacts = 0;       // of which cloth-cloth
+  int between_impacts = 0;    // of which between two different cloths (with `cloth_of`)
   int zones = 0;              // zones solved in the last round
   int solver_iterations = 0;  // augmented-Lagrangian inner iterations, summed
   bool converged = true;      // the last detection found no impact
@@ -70,17 +71,23 @@ struct ImpactZoneReport {
 // All impacts of the step x0 -> x (cloth) and the obstacles' motions, in a fixed order.
 // `cloth_mesh`, when given, is the caller's swept mesh for `faces` (reused across rounds);
 // `active`, when given, restricts the tests to pairs with an active cloth vertex.
+// `cloth_of`, when given, says which of several cloths merged into these arrays each vertex
+// belongs to (physics/cloth_group.hpp): impacts between different cloths are then found even
+// without self_collisions, which only governs the pairs within one cloth.
 std::vector<Impact> find_impacts(const MatX3& x0, const MatX3& x, const MatX3i& faces,
                                  const std::vector<ObstacleStep>& obstacles, bool self_collisions,
                                  const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr,
-                                 const std::vector<std::uint8_t>* active = nullptr);
+                                 const std::vector<std::uint8_t>* active = nullptr,
+                                 const std::vector<int>* cloth_of = nullptr);
 
 // Resolves the step's impacts in place: moves state.x (from the integrator's prediction) and
 // adds Δx/dt to state.v for every moved vertex; state.x0 is the start of the step. Pinned
 // vertices never move. Never throws for failure: the report says whether it converged.
-// `cloth_mesh`, when given, is the caller's swept mesh for state.faces (kept across steps).
+// `cloth_mesh`, when given, is the caller's swept mesh for state.faces (kept across steps);
+// `cloth_of` as for find_impacts (several cloths merged into `state`).
 ImpactZoneReport resolve_impacts(State& state, const std::vector<ObstacleStep>& obstacles, double dt,
                                  const CollisionParams& collision, const ConstraintSolverParams& solver,
-                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr);
+                                 const collision::CcdParams& ccd, collision::SweptMesh* cloth_mesh = nullptr,
+                                 const std::vector<int>* cloth_of = nullptr);
 
 }  // namespace loom::physics::response

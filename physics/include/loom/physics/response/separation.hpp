@@ -43,9 +43,11 @@ struct SeparationObstacle {
   core::MatX3i faces;
 };
 
-// Pre-remesh lookup: material point u -> world position and unit normal of the pre-remesh cloth
-// at that point; returns false when u lies outside the pre-remesh mesh.
-using PreRemeshLookup = std::function<bool(const Eigen::Vector2d& u, Eigen::Vector3d& x, Eigen::Vector3d& n)>;
+// Pre-remesh lookup: material point u of cloth face `face` -> world position and unit normal of
+// the pre-remesh cloth at that point; returns false when u lies outside the pre-remesh mesh. The
+// face says which cloth u belongs to when several are separated together (`cloth_of` below).
+using PreRemeshLookup =
+    std::function<bool(int face, const Eigen::Vector2d& u, Eigen::Vector3d& x, Eigen::Vector3d& n)>;
 
 // The cloth, as flat arrays (rows of x, u, mass, pinned are vertices).
 struct SeparationCloth {
@@ -54,6 +56,13 @@ struct SeparationCloth {
   const core::MatX3i* faces = nullptr;
   const Eigen::VectorXd* mass = nullptr;
   const std::vector<std::uint8_t>* pinned = nullptr;
+  // Several cloths merged into these arrays (physics/cloth_group.hpp): per vertex, the cloth it
+  // belongs to. When given, face pairs of two different cloths are always separated
+  // (self_collisions governs only the pairs within one cloth), and only pairs with a face of
+  // cloth `own` are looked for: the remeshed cloth is separated from the others, which the
+  // caller pins, and whose pairs among themselves and with obstacles are not this remesh's.
+  const std::vector<int>* cloth_of = nullptr;
+  int own = 0;
 };
 
 // One linear separation constraint n · Σ w_k x_k >= δ + offset, over up to 6 cloth vertices

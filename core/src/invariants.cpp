@@ -125,6 +125,68 @@ bool check_connectivity(const Mesh& m, std::vector<Violation>& out) {
 
 }  // namespace
 
+bool any_sewn(const ClothMesh& cm) {
+  for (HalfedgeId h : cm.mesh().halfedges())
+    if (cm.seam(h)) return true;
+  return false;
+}
+
+// Seams (cloth_mesh.hpp): every sewn halfedge is the face side of a boundary edge between two
+// shared nodes with exactly one sewn partner walking it the other way, and no other edge joins
+// those nodes (seam_partner); no two sewn halfedges walk one world edge the same way
+// (seam_orientation); the vertices of a node are one world point (seam_open), a node has at
+// least two vertices, each on the boundary (seam_vertex), and the node index matches the
+// vertices' nodes (seam_index).
+void check_seams(const ClothMesh& cm, std::vector<Violation>& out) {
+  const Mesh& m = cm.mesh();
+  std::map<std::pair<int, int>, int> edges_between;  // node pair (sorted) -> edges joining them
+  for (EdgeId e : m.edges()) {
+    const int a = cm.node(m.vertex(e, 0)), b = cm.node(m.vertex(e, 1));
+    if (a >= 0 && b >= 0) ++edges_between[{std::min(a, b), std::max(a, b)}];
+  }
+  for (HalfedgeId h : m.halfedges()) {
+    if (!cm.seam(h)) continue;
+    const int a = cm.node(m.source(h)), b = cm.node(m.target(h));
+    if (m.is_border(h) || !m.is_border(m.opposite(h)) || a < 0 || b < 0) {
+      out.push_back({"seam_partner", eid(m, h) + " (" + hid(h) + ")",
+                     "sewn but not the face side of a boundary edge between two shared nodes"});
+      continue;
+    }
+    const auto back = cm.sewn_halfedges(b, a, h), same = cm.sewn_halfedges(a, b, h);
+    if (back.size() != 1)
+      out.push_back({"seam_partner", eid(m, h) + " (" + hid(h) + ")",
+                     std::to_string(back.size()) + " sewn partners between nodes " + std::to_string(b) + " and " +
+                         std::to_string(a) + " (one expected: the seam " + (back.empty() ? "opened)" : "is non-manifold)")});
+    if (!same.empty())
+      out.push_back({"seam_orientation", eid(m, h) + " (" + hid(h) + ")",
+                     "another sewn halfedge walks nodes " + std::to_string(a) + " -> " + std::to_string(b) + " the same way"});
+    const int joining = edges_between[{std::min(a, b), std::max(a, b)}];
+    if (joining > 2)
+      out.push_back({"seam_partner", eid(m, h) + " (" + hid(h) + ")",
+                     std::to_string(joining) + " edges join nodes " + std::to_string(a) + " and " + std::to_string(b)});
+  }
+  std::map<int, std::vector<VertexId>> members;
+  for (VertexId v : m.vertices())
+    if (cm.node(v) >= 0) members[cm.node(v)].push_back(v);
+  for (const auto& [node, vs] : members) {
+    const std::string where = "node " + std::to_string(node);
+    if (vs.size() < 2) out.push_back({"seam_vertex", where + " (" + vid(vs[0]) + ")", "a node with one vertex: its seam opened"});
+    for (VertexId v : vs) {
+      if (cm.x(v) != cm.x(vs[0])) {
+        out.push_back({"seam_open", where, vid(v) + " and " + vid(vs[0]) + " are at different world points"});
+        break;
+      }
+    }
+    for (VertexId v : vs)
+      if (!m.is_border(v, false)) out.push_back({"seam_vertex", where + " (" + vid(v) + ")", "an interior vertex on a node"});
+    std::vector<VertexId> indexed = cm.node_vertices(node);
+    std::vector<VertexId> sorted = vs;
+    std::sort(indexed.begin(), indexed.end());
+    std::sort(sorted.begin(), sorted.end());
+    if (indexed != sorted) out.push_back({"seam_index", where, "the node index does not list the node's vertices"});
+  }
+}
+
 InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* ref) {
   const Mesh& m = cm.mesh();
   InvariantReport r;
@@ -163,6 +225,8 @@ InvariantReport check_invariants(const ClothMesh& cm, const InvariantReference* 
                        "edge " + std::to_string(sources[i]) + "-" + std::to_string(v.idx()),
                        "two edges join the same pair of vertices"});
   }
+
+  if (cm.has_seams() || any_sewn(cm)) check_seams(cm, out);
 
   // Material triangles, exactly.
   double area = 0;

@@ -13,7 +13,8 @@ namespace loom::core {
 
 namespace {
 
-constexpr std::uint32_t kMagic = 0x4c4d4d31;  // "LMM1"
+constexpr std::uint32_t kMagicNoSeams = 0x4c4d4d31;  // "LMM1": images written before seams
+constexpr std::uint32_t kMagic = 0x4c4d4d32;         // "LMM2": with each vertex's node and sewn flags
 constexpr std::uint32_t kNone = 0xffffffffu;  // a null index
 
 using core::put_raw;
@@ -74,12 +75,15 @@ bool write_mesh_image(ClothMesh& cm, std::ostream& out) {
     put(out, raw(m.halfedge(f).idx(), false));
     put_tensor(out, cm.face_sizing(f));
   }
+  for (std::uint32_t i = 0; i < nv; ++i) put(out, static_cast<std::int32_t>(cm.node(VertexId(i))));
+  for (std::uint32_t i = 0; i < nh; ++i) put(out, static_cast<std::uint8_t>(cm.seam(HalfedgeId(i))));
   return compacted;
 }
 
 void read_mesh_image(std::istream& in, ClothMesh& cm, const std::string& source) {
   Reader r(in, source);
-  if (r.get<std::uint32_t>("the header") != kMagic) r.fail("bad magic number: not a Loom mesh image");
+  const auto magic = r.get<std::uint32_t>("the header");
+  if (magic != kMagic && magic != kMagicNoSeams) r.fail("bad magic number: not a Loom mesh image");
   const auto nv = r.get<std::uint32_t>("the vertex count");
   const auto nh = r.get<std::uint32_t>("the halfedge count");
   const auto nf = r.get<std::uint32_t>("the face count");
@@ -124,6 +128,13 @@ void read_mesh_image(std::istream& in, ClothMesh& cm, const std::string& source)
     if (m.face(h0) != f || m.next(m.next(m.next(h0))) != h0)
       r.fail("face " + std::to_string(i) + " is not a triangle of its own halfedges");
   }
+  if (magic == kMagicNoSeams) return;
+  for (std::uint32_t i = 0; i < nv; ++i) {
+    const auto node = r.get<std::int32_t>("a vertex node");
+    if (node < -1) r.fail("vertex " + std::to_string(i) + " has node " + std::to_string(node));
+    cm.set_node(VertexId(i), node);
+  }
+  for (std::uint32_t i = 0; i < nh; ++i) cm.set_seam(HalfedgeId(i), r.get<std::uint8_t>("a sewn flag") != 0);
 }
 
 }  // namespace loom::core

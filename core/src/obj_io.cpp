@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
+#include <tuple>
 #include <sstream>
 
 #include "loom/core/cloth_mesh.hpp"
@@ -128,12 +130,73 @@ void default_extras(const TriangleSoup& s, ObjExtras& e) {
   e.face_damage.assign(m, 0.0);
 }
 
+// Material points from the faces' vt (obj_io.hpp, seams): a `v` used with vt of k different
+// coordinates is k material vertices of one world node. Its first material point (the one
+// whose smallest vt index is smallest) keeps the vertex's index; the others are appended after
+// all `v`, ordered by their smallest vt index, and the soup's `node` says which `v` each vertex
+// is (only when some `v` has two material points). This is the order write_obj produces, so a
+// written mesh reads back in its own vertex order. The corners' vertex indices are updated.
+void split_material_points(TriangleSoup& s, const std::vector<Eigen::Vector2d>& vt,
+                           const std::vector<std::array<int, 3>>& corner_vt, double uv_scale) {
+  const int n = static_cast<int>(s.x.size());
+  // per vertex: its material points as (smallest vt index, coordinates)
+  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> points(n);
+  auto point_of = [&](int v, int t) -> int {
+    auto& ps = points[v];
+    for (std::size_t k = 0; k < ps.size(); ++k)
+      if (ps[k].second == vt[t]) {
+        ps[k].first = std::min(ps[k].first, t);
+        return static_cast<int>(k);
+      }
+    ps.push_back({t, vt[t]});
+    return static_cast<int>(ps.size()) - 1;
+  };
+  for (std::size_t f = 0; f < s.tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) point_of(s.tris[f][k], corner_vt[f][k]);
+  // order each vertex's points by smallest vt index; extras get indices after every `v`
+  std::vector<std::tuple<int, int, int>> extras;  // (smallest vt, vertex, point)
+  std::vector<std::vector<int>> order(n);          // per vertex: point -> rank
+  for (int v = 0; v < n; ++v) {
+    auto& ps = points[v];
+    std::vector<int> idx(ps.size());
+    for (std::size_t k = 0; k < ps.size(); ++k) idx[k] = static_cast<int>(k);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return ps[a].first < ps[b].first; });
+    order[v].assign(ps.size(), 0);
+    for (std::size_t r = 0; r < idx.size(); ++r) order[v][idx[r]] = static_cast<int>(r);
+    for (std::size_t r = 1; r < idx.size(); ++r) extras.emplace_back(ps[idx[r]].first, v, idx[r]);
+  }
+  std::sort(extras.begin(), extras.end());
+  std::vector<std::vector<int>> vertex_of(n);  // per vertex: point -> soup vertex
+  s.u.assign(n, Eigen::Vector2d::Zero());
+  for (int v = 0; v < n; ++v) {
+    vertex_of[v].assign(points[v].size(), v);
+    for (std::size_t k = 0; k < points[v].size(); ++k)
+      if (order[v][k] == 0) s.u[v] = points[v][k].second * uv_scale;
+  }
+  if (!extras.empty()) {
+    s.node.resize(n);
+    for (int v = 0; v < n; ++v) s.node[v] = v;
+  }
+  for (const auto& [t, v, k] : extras) {
+    vertex_of[v][k] = static_cast<int>(s.x.size());
+    s.x.push_back(s.x[v]);
+    s.x_line.push_back(s.x_line[v]);
+    s.u.push_back(points[v][k].second * uv_scale);
+    s.node.push_back(v);
+  }
+  for (std::size_t f = 0; f < s.tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = s.tris[f][k];
+      for (std::size_t p = 0; p < points[v].size(); ++p)
+        if (points[v][p].second == vt[corner_vt[f][k]]) s.tris[f][k] = vertex_of[v][p];
+    }
+}
+
 TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjReadOptions& opt) {
   TriangleSoup s;
   s.source = file;
   std::vector<Eigen::Vector2d> vt;
-  std::vector<int> vt_of_vertex;  // first vt index used with each vertex, -1 if none yet
-  std::vector<int> vt_first_line;
+  std::vector<std::array<int, 3>> corner_vt;  // per face, the vt index of each corner (-1: none)
   int faces_with_vt = 0, faces_without_vt = 0;
   std::string raw;
   int line = 0;
@@ -151,8 +214,6 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
       s.x.emplace_back(parse_number(tok[1], file, line), parse_number(tok[2], file, line),
                        parse_number(tok[3], file, line));
       s.x_line.push_back(line);
-      vt_of_vertex.push_back(-1);
-      vt_first_line.push_back(0);
     } else if (kw == "vt") {
       if (tok.size() < 3 || tok.size() > 4)
         throw ParseError(file, line, "malformed texture coordinate: expected 'vt u v'");
@@ -164,7 +225,7 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
                          "face with " + std::to_string(tok.size() - 1) +
                              " vertices: Loom reads triangles only and does not triangulate "
                              "(triangulate the mesh before loading it)");
-      std::array<int, 3> tri{};
+      std::array<int, 3> tri{}, tvt{-1, -1, -1};
       int with_vt = 0;
       for (int k = 0; k < 3; ++k) {
         const std::string& c = tok[k + 1];
@@ -174,25 +235,15 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
         auto slash2 = c.find('/', slash + 1);
         std::string t = c.substr(slash + 1, slash2 == std::string::npos ? std::string::npos : slash2 - slash - 1);
         if (t.empty()) continue;
-        int ti = parse_index(t, static_cast<int>(vt.size()), "texture coordinate", file, line);
+        tvt[k] = parse_index(t, static_cast<int>(vt.size()), "texture coordinate", file, line);
         ++with_vt;
-        int& prev = vt_of_vertex[tri[k]];
-        if (prev < 0) {
-          prev = ti;
-          vt_first_line[tri[k]] = line;
-        } else if (prev != ti && vt[prev] != vt[ti]) {
-          throw ParseError(file, line,
-                           "vertex " + std::to_string(tri[k] + 1) + " is used with two different "
-                           "texture coordinates (vt " + std::to_string(prev + 1) + " at line " +
-                           std::to_string(vt_first_line[tri[k]]) + ", vt " + std::to_string(ti + 1) +
-                           " here): seams are not supported yet");
-        }
       }
       if (with_vt != 0 && with_vt != 3)
         throw ParseError(file, line, "face gives texture coordinates for some corners only");
       (with_vt ? faces_with_vt : faces_without_vt)++;
       s.tris.push_back(tri);
       s.tri_line.push_back(line);
+      corner_vt.push_back(tvt);
     } else if (kw == "vn" || kw == "vp" || kw == "o" || kw == "g" || kw == "s" ||
                kw == "usemtl" || kw == "mtllib" || kw == "l") {
       continue;
@@ -207,9 +258,7 @@ TriangleSoup parse_loom(std::istream& in, const std::string& file, const ObjRead
 
   if (!opt.material) return s;
   if (faces_with_vt && !opt.ignore_vt) {
-    s.u.resize(s.x.size(), Eigen::Vector2d::Zero());
-    for (std::size_t i = 0; i < s.x.size(); ++i)
-      if (vt_of_vertex[i] >= 0) s.u[i] = vt[vt_of_vertex[i]] * opt.uv_scale;
+    split_material_points(s, vt, corner_vt, opt.uv_scale);
   } else {
     material_from_plane(s, opt.flat_tolerance);
   }
@@ -242,22 +291,40 @@ ClothMesh read_obj(const std::string& path, const ObjReadOptions& opt) {
   return build_cloth_mesh(read_obj_soup(path, opt));
 }
 
+// One `v` per world node and one `vt` per vertex (seams: obj_io.hpp). The first vertex of each
+// node in the mesh's vertex order takes the next `v` and the `vt` of the same number; the other
+// vertices of shared nodes follow as further `vt`, in vertex order (the order
+// split_material_points reads them back in). Without seams: `v` i and `vt` i are vertex i.
 void write_obj(const ClothMesh& cm, std::ostream& out, double uv_scale) {
   const Mesh& m = cm.mesh();
   out << std::setprecision(17);
-  std::vector<int> dense(m.num_vertices(), -1);
-  int i = 0;
+  std::vector<int> v_of(m.num_vertices(), -1), vt_of(m.num_vertices(), -1);
+  std::map<int, int> v_of_node;
+  std::vector<VertexId> primaries, extras;
   for (VertexId v : m.vertices()) {
+    const int node = cm.node(v);
+    auto it = node >= 0 ? v_of_node.find(node) : v_of_node.end();
+    if (it != v_of_node.end()) {
+      v_of[v.idx()] = it->second;
+      extras.push_back(v);
+      continue;
+    }
+    primaries.push_back(v);
+    v_of[v.idx()] = vt_of[v.idx()] = static_cast<int>(primaries.size());
+    if (node >= 0) v_of_node[node] = v_of[v.idx()];
+  }
+  int next_vt = static_cast<int>(primaries.size());
+  for (VertexId v : extras) vt_of[v.idx()] = ++next_vt;
+  for (VertexId v : primaries) {
     const Point3& p = cm.x(v);
     out << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
-    dense[v.idx()] = ++i;
   }
-  for (VertexId v : m.vertices())
-    out << "vt " << cm.u(v).x() / uv_scale << ' ' << cm.u(v).y() / uv_scale << '\n';
+  for (const auto* list : {&primaries, &extras})
+    for (VertexId v : *list) out << "vt " << cm.u(v).x() / uv_scale << ' ' << cm.u(v).y() / uv_scale << '\n';
   for (FaceId f : m.faces()) {
     auto vs = cm.face_vertices(f);
     out << 'f';
-    for (VertexId v : vs) out << ' ' << dense[v.idx()] << '/' << dense[v.idx()];
+    for (VertexId v : vs) out << ' ' << v_of[v.idx()] << '/' << vt_of[v.idx()];
     out << '\n';
   }
 }

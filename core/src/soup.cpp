@@ -51,6 +51,95 @@ int find_root(std::vector<int>& parent, int i) {
   return i;
 }
 
+std::string node_where(const TriangleSoup& soup, int node) {
+  for (std::size_t i = 0; i < soup.node.size(); ++i)
+    if (soup.node[i] == node) {
+      std::string s = "node " + std::to_string(node);
+      if (i < soup.x_line.size() && soup.x_line[i] > 0) s += " (" + soup.source + ":" + std::to_string(soup.x_line[i]) + ")";
+      return s;
+    }
+  return "node " + std::to_string(node);
+}
+
+// The seam checks of validate_soup (soup.hpp), on the triangles that passed the others.
+void seam_violations(const TriangleSoup& soup, const std::vector<bool>& tri_ok, std::vector<Violation>& out) {
+  const int n = static_cast<int>(soup.x.size());
+  if (static_cast<int>(soup.node.size()) != n) {
+    out.push_back({"seam_node_count", soup.source,
+                   std::to_string(soup.node.size()) + " nodes for " + std::to_string(n) + " vertices"});
+    return;
+  }
+  std::map<int, std::vector<int>> members;
+  for (int i = 0; i < n; ++i) members[soup.node[i]].push_back(i);
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    if (!tri_ok[t]) continue;
+    const auto& tr = soup.tris[t];
+    for (int k = 0; k < 3; ++k)
+      if (soup.node[tr[k]] == soup.node[tr[(k + 1) % 3]]) {
+        out.push_back({"seam_vertex", face_where(soup, t),
+                       "two corners are one world point (" + node_where(soup, soup.node[tr[k]]) + ")"});
+        break;
+      }
+  }
+  for (const auto& [node, vs] : members)
+    for (int v : vs)
+      if (soup.x[v] != soup.x[vs[0]]) {
+        out.push_back({"seam_open", node_where(soup, node),
+                       vertex_where(soup, v) + " and " + vertex_where(soup, vs[0]) + " share the node at different world points"});
+        break;
+      }
+  // Material edges (undirected) with their faces, then the world edges (node pairs) they make.
+  std::map<std::pair<int, int>, std::vector<DirectedUse>> edges;
+  for (int t = 0; t < static_cast<int>(soup.tris.size()); ++t) {
+    if (!tri_ok[t]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int a = soup.tris[t][k], b = soup.tris[t][(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({t, a < b});
+    }
+  }
+  struct WorldUse {
+    int tri;
+    int from, to;  // nodes, in the face's direction
+    bool boundary;
+  };
+  std::map<std::pair<int, int>, std::vector<WorldUse>> world;
+  std::vector<bool> on_boundary(n, false), sewn(n, false);
+  for (const auto& [e, us] : edges)
+    for (const auto& d : us) {
+      const int a = d.forward ? e.first : e.second, b = d.forward ? e.second : e.first;
+      const int na = soup.node[a], nb = soup.node[b];
+      world[{std::min(na, nb), std::max(na, nb)}].push_back({d.tri, na, nb, us.size() == 1});
+      if (us.size() == 1) on_boundary[a] = on_boundary[b] = true;
+    }
+  for (const auto& [w, us] : world) {
+    const std::string where = "world edge between " + node_where(soup, w.first) + " and " + node_where(soup, w.second);
+    if (us.size() > 2) {
+      out.push_back({"seam_non_manifold", where, "used by " + std::to_string(us.size()) + " faces"});
+      continue;
+    }
+    if (us.size() != 2 || !us[0].boundary || !us[1].boundary) continue;
+    if (us[0].from == us[1].from)  // (its vertices still count as sewn: one violation, not three)
+      out.push_back({"seam_orientation", where,
+                     face_where(soup, us[0].tri) + " and " + face_where(soup, us[1].tri) +
+                         " walk the sewn edge the same way (panels of opposite orientation)"});
+    for (const auto& u : us)
+      for (int k = 0; k < 3; ++k)
+        if (soup.node[soup.tris[u.tri][k]] == u.from || soup.node[soup.tris[u.tri][k]] == u.to)
+          sewn[soup.tris[u.tri][k]] = true;
+  }
+  for (const auto& [node, vs] : members) {
+    if (vs.size() < 2) continue;
+    for (int v : vs)
+      if (!on_boundary[v] || !sewn[v]) {
+        out.push_back({"seam_vertex", vertex_where(soup, v),
+                       std::string(on_boundary[v] ? "shares " : "an interior vertex shares ") + node_where(soup, node) +
+                           (on_boundary[v] ? " but no sewn edge: the panels touch at a point only"
+                                           : ": panels may be sewn along their boundaries only")});
+        break;
+      }
+  }
+}
+
 }  // namespace
 
 std::vector<Violation> validate_soup(const TriangleSoup& soup) {
@@ -144,6 +233,8 @@ std::vector<Violation> validate_soup(const TriangleSoup& soup) {
                      "its faces form " + std::to_string(fans) + " separate fans (pinched)"});
   }
 
+  if (!soup.node.empty()) seam_violations(soup, tri_ok, out);
+
   // Coordinates so large that a face's area (a cross product) overflows a double: every length,
   // area and force computed from them would be infinite. World coordinates first (material
   // coordinates made from the mesh's plane inherit their size).
@@ -193,6 +284,27 @@ std::vector<Violation> validate_soup(const TriangleSoup& soup) {
   return out;
 }
 
+namespace {
+// Gives the vertices of shared nodes their node ids and marks the sewn edges: every face-side
+// boundary halfedge whose two nodes a boundary halfedge also joins the other way.
+void sew(ClothMesh& cm, const TriangleSoup& soup, const std::vector<VertexId>& ids) {
+  std::map<int, int> count;
+  for (int n : soup.node) ++count[n];
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (count[soup.node[i]] > 1) cm.set_node(ids[i], soup.node[i]);
+  const Mesh& m = cm.mesh();
+  std::map<std::pair<int, int>, std::vector<HalfedgeId>> boundary;
+  for (HalfedgeId h : m.halfedges()) {
+    if (m.is_border(h) || !m.is_border(m.opposite(h))) continue;
+    const int a = cm.node(m.source(h)), b = cm.node(m.target(h));
+    if (a >= 0 && b >= 0) boundary[{a, b}].push_back(h);
+  }
+  for (const auto& [key, hs] : boundary)
+    if (boundary.count({key.second, key.first}))
+      for (HalfedgeId h : hs) cm.set_seam(h, true);
+}
+}  // namespace
+
 ClothMesh build_cloth_mesh(const TriangleSoup& soup) {
   auto vs = validate_soup(soup);
   if (!vs.empty())
@@ -209,6 +321,7 @@ ClothMesh build_cloth_mesh(const TriangleSoup& soup) {
     if (cm.add_face(ids[tr[0]], ids[tr[1]], ids[tr[2]]) == Mesh::null_face())
       throw MeshError(face_where(soup, t) + ": the halfedge structure refused the face");
   }
+  if (!soup.node.empty()) sew(cm, soup, ids);
   return cm;
 }
 

@@ -27,7 +27,7 @@ using core::Mesh;
 using core::Violation;
 using core::VertexId;
 
-std::vector<std::string> fuzz_mesh_names() { return {"sheet", "hole", "holes", "two-components"}; }
+std::vector<std::string> fuzz_mesh_names() { return {"sheet", "hole", "holes", "two-components", "seamed"}; }
 
 namespace {
 
@@ -42,6 +42,52 @@ core::TriangleSoup sheet_with_at_least(core::SheetSpec s, long min_faces) {
       return soup;
     }
   }
+}
+
+// A tube of two panels sewn along both long sides (seams: core::ClothMesh), with at least
+// min_faces faces: each panel an n x 2n grid of the material rectangle [0, 0.5] x [0, 1]
+// (panel B shifted by 0.75 in u), bent around a cylinder of circumference 1, A the front half
+// and B the back half. A's right side is sewn to B's left side and B's right side to A's left
+// side; both panels are counter-clockwise in u and face outwards.
+core::TriangleSoup seamed_tube(long min_faces) {
+  int n = 2;
+  while (2L * 2 * n * (2 * n) < min_faces) ++n;
+  const int nu = n, nv = 2 * n, cols = nu + 1;
+  core::TriangleSoup s;
+  const double radius = 1.0 / (2 * M_PI), width = 0.5, height = 1.0, shift = 0.75;
+  auto world = [&](double angle, double z) {
+    return Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle), z);
+  };
+  for (int panel = 0; panel < 2; ++panel)
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i <= nu; ++i) {
+        const int index = static_cast<int>(s.x.size());
+        const double z = height * j / nv;
+        s.u.emplace_back(panel * shift + width * i / nu, z);
+        s.node.push_back(index);
+        if (panel == 0) {
+          s.x.push_back(world(M_PI * i / nu, z));
+        } else if (i == 0) {  // sewn to A's right side: the same world point, bit for bit
+          s.node.back() = j * cols + nu;
+          s.x.push_back(s.x[s.node.back()]);
+        } else if (i == nu) {  // sewn to A's left side
+          s.node.back() = j * cols;
+          s.x.push_back(s.x[s.node.back()]);
+        } else {
+          s.x.push_back(world(M_PI + M_PI * i / nu, z));
+        }
+      }
+  for (int panel = 0; panel < 2; ++panel) {
+    const int o = panel * cols * (nv + 1);
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const int a = o + j * cols + i, b = a + 1, c = a + cols, d = c + 1;
+        s.tris.push_back({a, b, d});
+        s.tris.push_back({a, d, c});
+      }
+  }
+  s.source = "tube of two " + std::to_string(nu) + "x" + std::to_string(nv) + " panels sewn along both sides";
+  return s;
 }
 
 }  // namespace
@@ -59,6 +105,7 @@ core::TriangleSoup fuzz_mesh(const std::string& name, long min_faces) {
     s.holes.push_back({Eigen::Vector2d(0.6, 0.5), Eigen::Vector2d(0.9, 0.9)});
     return sheet_with_at_least(s, min_faces);
   }
+  if (name == "seamed") return seamed_tube(min_faces);
   if (name == "two-components") {
     const long half = (min_faces + 1) / 2;
     core::TriangleSoup a = sheet_with_at_least(s, half), b = a;
@@ -108,8 +155,8 @@ enum class Field : std::uint8_t {
   LiveVertices, LiveEdges, LiveFaces, AllocatedVertices, AllocatedEdges, AllocatedFaces,
   RemovedVertices, RemovedEdges, RemovedFaces, Garbage,
   VRemoved, VHalfedge, Xx, Xy, Xz, Ux, Uy, X0x, X0y, X0z, Vx, Vy, Vz, Pinned, Preserved,
-  S00, S01, S10, S11,
-  HRemoved, HNext, HPrev, HTarget, HFace,
+  S00, S01, S10, S11, Node,
+  HRemoved, HNext, HPrev, HTarget, HFace, HSeam,
   FRemoved, FHalfedge, FS00, FS01, FS10, FS11,
 };
 
@@ -119,8 +166,8 @@ const char* field_name(Field f) {
       "removed vertices", "removed edges", "removed faces", "garbage flag",
       "removed flag", "halfedge", "x.x", "x.y", "x.z", "u.x", "u.y", "x0.x", "x0.y", "x0.z",
       "velocity.x", "velocity.y", "velocity.z", "pinned", "preserved",
-      "sizing(0,0)", "sizing(0,1)", "sizing(1,0)", "sizing(1,1)",
-      "removed flag", "next", "prev", "target", "face",
+      "sizing(0,0)", "sizing(0,1)", "sizing(1,0)", "sizing(1,1)", "node",
+      "removed flag", "next", "prev", "target", "face", "seam",
       "removed flag", "halfedge", "face sizing(0,0)", "face sizing(0,1)", "face sizing(1,0)", "face sizing(1,1)",
   };
   return names[static_cast<int>(f)];
@@ -208,6 +255,7 @@ void record_region(const ClothMesh& cm, const Region& r, std::vector<Entry>& out
     const auto& s = cm.sizing(v);
     put(bits(s(0, 0)), Field::S00), put(bits(s(0, 1)), Field::S01), put(bits(s(1, 0)), Field::S10),
         put(bits(s(1, 1)), Field::S11);
+    put(static_cast<std::uint64_t>(static_cast<std::int64_t>(cm.node(v))), Field::Node);
   }
   for (HalfedgeId h : r.hs) {
     const std::uint32_t id = h.idx();
@@ -217,6 +265,7 @@ void record_region(const ClothMesh& cm, const Region& r, std::vector<Entry>& out
     put(index_bits(m.prev(h).idx()), Field::HPrev);
     put(index_bits(m.target(h).idx()), Field::HTarget);
     put(index_bits(m.face(h).idx()), Field::HFace);
+    put(cm.seam(h), Field::HSeam);
   }
   for (FaceId f : r.fs) {
     const std::uint32_t id = f.idx();
@@ -292,10 +341,31 @@ class LocalChecker {
                              " ends at it outside its fan"});
       }
     }
+    if (cm_.has_seams()) check_seams(out);
   }
 
  private:
   static std::string vid(VertexId v) { return "vertex " + std::to_string(v.idx()); }
+
+  // Seams around the region: a node's vertices at one world point, and every sewn halfedge of
+  // the region with exactly one partner (core::check_invariants checks the whole mesh).
+  void check_seams(std::vector<Violation>& out) const {
+    for (VertexId v : region_) {
+      const int node = cm_.node(v);
+      if (node < 0) continue;
+      const auto& members = cm_.node_vertices(node);
+      if (members.size() < 2) out.push_back({"seam_vertex", vid(v), "alone on node " + std::to_string(node)});
+      for (VertexId w : members)
+        if (cm_.x(w) != cm_.x(v)) out.push_back({"seam_open", vid(v), "node " + std::to_string(node) + " has " + vid(w) + " elsewhere"});
+      for (HalfedgeId h : CGAL::halfedges_around_source(v, m_)) {
+        if (!cm_.seam(h)) continue;
+        const auto back = cm_.sewn_halfedges(cm_.node(m_.target(h)), node, h);
+        if (back.size() != 1 || m_.is_border(h) || !m_.is_border(m_.opposite(h)))
+          out.push_back({"seam_partner", "halfedge " + std::to_string(h.idx()),
+                         std::to_string(back.size()) + " sewn partners (one expected)"});
+      }
+    }
+  }
 
   bool valid(VertexId v) const { return v != Mesh::null_vertex() && m_.has_valid_index(v) && !m_.is_removed(v); }
   bool valid(HalfedgeId h) const { return h != Mesh::null_halfedge() && m_.has_valid_index(h) && !m_.is_removed(h); }
@@ -636,6 +706,10 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
       SplitResult s = ops.split(e);
       status = s.status;
       centres.push_back(s.vertex);
+      if (s.partner != VertexId()) {  // a sewn edge's other half
+        centres.push_back(s.partner);
+        ++r.seam_splits;
+      }
     } else if (kind == Relocate) {
       status = ops.relocate(moved, to);
       centres.push_back(moved);
@@ -647,6 +721,10 @@ FuzzResult run_fuzz(ClothMesh& cm, const FuzzOptions& opt) {
       CollapseResult c = ops.collapse(h);
       status = c.status;
       centres.push_back(c.survivor);
+      if (c.partner != VertexId()) {  // along a seam: the other side's survivor
+        centres.push_back(c.partner);
+        ++r.seam_collapses;
+      }
       if (status == OpStatus::Done && corners.count({removed_u.x(), removed_u.y()}) && cm.u(c.survivor) != removed_u)
         found_by_op.push_back({"boundary_corner_missing", "u (" + num(removed_u.x()) + ", " + num(removed_u.y()) + ")",
                                "the collapse removed a corner of the material boundary"});

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <vector>
 
@@ -41,6 +42,7 @@ const char* to_string(OpStatus s) {
     case OpStatus::OutsideStar: return "outside_star";
     case OpStatus::WorldDeviation: return "world_deviation";
     case OpStatus::StrainChange: return "strain_change";
+    case OpStatus::Seam: return "seam";
   }
   return "unknown";
 }
@@ -105,9 +107,44 @@ double MeshOperations::edge_size(HalfedgeId h) const {
   return edge_size(m.source(h), m.target(h));
 }
 
+HalfedgeId MeshOperations::sewn_partner(EdgeId e) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(e) || !m.is_border(e)) return HalfedgeId();
+  HalfedgeId h = m.halfedge(e);
+  if (m.is_border(h)) h = m.opposite(h);
+  return mesh_.seam(h) ? mesh_.seam_partner(h) : HalfedgeId();
+}
+
 SplitResult MeshOperations::split(EdgeId e) {
   Mesh& m = mesh_.mesh();
-  if (m.is_removed(e)) return {OpStatus::Removed, {}};
+  if (m.is_removed(e)) return {OpStatus::Removed, {}, {}};
+  const HalfedgeId partner = sewn_partner(e);
+  if (partner == HalfedgeId()) return split_one(e, false);
+  const EdgeId pe = m.edge(partner);
+  // Both halves of the seam, or neither.
+  const OpStatus first = split_one(e, true).status, second = split_one(pe, true).status;
+  if (first != OpStatus::Done) return {first, {}, {}};
+  if (second != OpStatus::Done) return {second, {}, {}};
+  SplitResult r = split_one(e, false);
+  const SplitResult q = split_one(pe, false);
+  // One world point: the partner's midpoint of the same two world points, copied exactly.
+  mesh_.x(q.vertex) = mesh_.x(r.vertex);
+  mesh_.x0(q.vertex) = mesh_.x0(r.vertex);
+  mesh_.velocity(q.vertex) = mesh_.velocity(r.vertex);
+  const int node = mesh_.new_node();
+  for (VertexId w : {r.vertex, q.vertex}) {
+    mesh_.set_node(w, node);
+    for (HalfedgeId g : CGAL::halfedges_around_target(w, m))  // w's two boundary edges: the halves
+      if (m.is_border(m.opposite(g))) mesh_.set_seam(g, true);
+      else if (m.is_border(g)) mesh_.set_seam(m.opposite(g), true);
+  }
+  r.partner = q.vertex;
+  return r;
+}
+
+SplitResult MeshOperations::split_one(EdgeId e, bool check_only) {
+  Mesh& m = mesh_.mesh();
+  if (m.is_removed(e)) return {OpStatus::Removed, {}, {}};
   HalfedgeId h = m.halfedge(e);
   const VertexId a = m.source(h), b = m.target(h);
   const FaceId fh = m.face(h), fo = m.face(m.opposite(h));
@@ -121,13 +158,14 @@ SplitResult MeshOperations::split(EdgeId e) {
   if (fh != Mesh::null_face()) {
     const Point2& uk = mesh_.u(m.target(m.next(h)));
     if (CGAL::orientation(ua, uw, uk) != CGAL::POSITIVE || CGAL::orientation(uw, ub, uk) != CGAL::POSITIVE)
-      return {OpStatus::Inverted, {}};
+      return {OpStatus::Inverted, {}, {}};
   }
   if (fo != Mesh::null_face()) {
     const Point2& ul = mesh_.u(m.target(m.next(m.opposite(h))));
     if (CGAL::orientation(ub, uw, ul) != CGAL::POSITIVE || CGAL::orientation(uw, ua, ul) != CGAL::POSITIVE)
-      return {OpStatus::Inverted, {}};
+      return {OpStatus::Inverted, {}, {}};
   }
+  if (check_only) return {OpStatus::Done, {}, {}};
   // CGAL 5.5 leaves the new vertex's point uninitialised and both faces as quads: set the
   // point and every attribute at once, then split each quad.
   HalfedgeId hnew = CGAL::Euler::split_edge(h, m);  // hnew: a -> w, h: w -> b
@@ -152,7 +190,7 @@ SplitResult MeshOperations::split(EdgeId e) {
     mesh_.face_sizing(m.face(m.opposite(diag))) = parent[s];
   }
   keep_border_halfedges_around(m, w);
-  return {OpStatus::Done, w};
+  return {OpStatus::Done, w, {}};
 }
 
 bool MeshOperations::should_flip(EdgeId e) const {
@@ -224,7 +262,7 @@ OpStatus MeshOperations::flip(EdgeId e) {
   return OpStatus::Done;
 }
 
-OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
+OpStatus MeshOperations::can_collapse_one(HalfedgeId h) const {
   const Mesh& m = mesh_.mesh();
   if (m.is_removed(h)) return OpStatus::Removed;
   const VertexId v0 = m.source(h), v1 = m.target(h);
@@ -310,10 +348,58 @@ bool MeshOperations::collapse_sizes_ok(HalfedgeId h) const {
   return true;
 }
 
+HalfedgeId MeshOperations::seam_collapse_partner(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  const VertexId v0 = m.source(h), v1 = m.target(h);
+  const int n0 = mesh_.node(v0), n1 = mesh_.node(v1);
+  if (n0 < 0 || n1 < 0 || !m.is_border(m.edge(h))) return HalfedgeId();
+  const HalfedgeId face_side = m.is_border(h) ? m.opposite(h) : h;
+  if (!mesh_.seam(face_side) || mesh_.node_vertices(n0).size() != 2) return HalfedgeId();
+  const HalfedgeId p = mesh_.seam_partner(face_side);
+  if (p == HalfedgeId()) return HalfedgeId();
+  const HalfedgeId g = mesh_.node(m.source(p)) == n0 ? p : m.opposite(p);  // v0' -> v1'
+  if (mesh_.node(m.source(g)) != n0 || mesh_.node(m.target(g)) != n1) return HalfedgeId();
+  return g;
+}
+
+OpStatus MeshOperations::can_collapse(HalfedgeId h) const {
+  const Mesh& m = mesh_.mesh();
+  if (m.is_removed(h)) return OpStatus::Removed;
+  if (mesh_.node(m.source(h)) < 0) return can_collapse_one(h);
+  // A seam vertex goes only along its seam, with its partner on the other side: both collapses
+  // legal, and their stars apart so that one cannot change the other's legality.
+  if (mesh_.kept(m.source(h))) return OpStatus::Pinned;
+  const HalfedgeId g = seam_collapse_partner(h);
+  if (g == HalfedgeId()) return OpStatus::Seam;
+  std::vector<VertexId> ring0, ring1;
+  for (const auto& [v, ring] : {std::pair{m.source(h), &ring0}, std::pair{m.source(g), &ring1}}) {
+    ring->push_back(v);
+    for (HalfedgeId k : CGAL::halfedges_around_target(v, m)) ring->push_back(m.source(k));
+    std::sort(ring->begin(), ring->end());
+  }
+  std::vector<VertexId> common;
+  std::set_intersection(ring0.begin(), ring0.end(), ring1.begin(), ring1.end(), std::back_inserter(common));
+  if (!common.empty()) return OpStatus::Seam;
+  const OpStatus a = can_collapse_one(h);
+  return a != OpStatus::Done ? a : can_collapse_one(g);
+}
+
 CollapseResult MeshOperations::collapse(HalfedgeId h) {
   OpStatus s = can_collapse(h);
   world_refused_collapses_ += s == OpStatus::WorldDeviation;
-  if (s != OpStatus::Done) return {s, {}};
+  if (s != OpStatus::Done) return {s, {}, {}};
+  const Mesh& m = mesh_.mesh();
+  if (mesh_.node(m.source(h)) < 0) return {OpStatus::Done, collapse_one(h), {}};
+  const HalfedgeId g = seam_collapse_partner(h);
+  const VertexId v0 = m.source(h), w0 = m.source(g);
+  mesh_.set_node(v0, -1);  // the node index must not list removed vertices
+  mesh_.set_node(w0, -1);
+  const VertexId r = collapse_one(h);
+  const VertexId q = collapse_one(g);
+  return {OpStatus::Done, r, q};
+}
+
+VertexId MeshOperations::collapse_one(HalfedgeId h) {
   Mesh& m = mesh_.mesh();
   const VertexId v0 = m.source(h), v1 = m.target(h);
   const Point2 u1 = mesh_.u(v1);
@@ -334,8 +420,25 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
     }
   }
 
+  // Sewn edges of the faces around v0 (v0 itself on one only when it goes along its seam): the
+  // collapse may merge one of them with an edge of a removed face, keeping the other's
+  // halfedges, and v0's become v1's. They are sewn again afterwards, v0 read as v1.
+  std::vector<std::pair<VertexId, VertexId>> sewn;
+  if (mesh_.has_seams())
+    for (HalfedgeId g : CGAL::halfedges_around_target(v0, m)) {
+      if (m.is_border(g)) continue;
+      for (HalfedgeId f : CGAL::halfedges_around_face(g, m))
+        if (mesh_.seam(f)) {
+          const VertexId a = m.source(f) == v0 ? v1 : m.source(f), b = m.target(f) == v0 ? v1 : m.target(f);
+          if (a != b) sewn.emplace_back(a, b);
+        }
+    }
   VertexId r = CGAL::Euler::collapse_edge(m.edge(h), m);
   keep_border_halfedges_around(m, r);
+  for (const auto& [a, b] : sewn) {
+    const auto [g, found] = CGAL::halfedge(a == v1 ? r : a, b == v1 ? r : b, m);
+    if (found && !m.is_border(g)) mesh_.set_seam(g, true);
+  }
   mesh_.u(r) = u1;
   mesh_.x(r) = x1;
   mesh_.x0(r) = x01;
@@ -358,7 +461,7 @@ CollapseResult MeshOperations::collapse(HalfedgeId h) {
       for (VertexId w : ring) mesh_.velocity(w) = mesh_.velocity(w) + Vector3(dv.x(), dv.y(), dv.z());
     }
   }
-  return {OpStatus::Done, r};
+  return r;
 }
 
 double aspect_floor(const core::SizingTensor& M, double aspect_min) {
@@ -466,6 +569,7 @@ OpStatus MeshOperations::relocate(VertexId v, const Eigen::Vector2d& requested) 
   Mesh& m = mesh_.mesh();
   if (m.is_removed(v)) return OpStatus::Removed;
   if (mesh_.kept(v)) return OpStatus::Pinned;
+  if (mesh_.node(v) >= 0) return OpStatus::Seam;
   Eigen::Vector2d target = requested;
   if (!target.allFinite()) return OpStatus::OutsideStar;
   if (on_boundary(m, v)) {

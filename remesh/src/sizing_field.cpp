@@ -4,7 +4,9 @@
 
 #include <CGAL/boost/graph/iterator.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
 #include "loom/core/parallel.hpp"
+#include "loom/remesh/sizing_tensors.hpp"
 #include "eigen_points.hpp"
 
 namespace loom::remesh {
@@ -134,6 +137,38 @@ void compute_vertex_sizing(core::ClothMesh& cm) {
       area += a;
     }
     cm.sizing(v) = area > 0 ? Tensor2(sum / area) : Tensor2::Zero();  // METHOD.md §2, vertex tensor
+  }
+  if (cm.has_seams()) seam_sizing_max(cm);
+}
+
+void seam_sizing_max(core::ClothMesh& cm) {
+  const Mesh& m = cm.mesh();
+  // (vertex index, tensor mapped from a partner), in halfedge order
+  std::vector<std::pair<std::uint32_t, Tensor2>> mapped;
+  auto frame = [](const Eigen::Vector2d& t) {  // columns: the unit direction and its left normal
+    Eigen::Matrix2d f;
+    f << t.x(), -t.y(), t.y(), t.x();
+    return f;
+  };
+  for (HalfedgeId h : m.halfedges()) {
+    if (!cm.seam(h)) continue;
+    const HalfedgeId p = cm.seam_partner(h);
+    if (p == HalfedgeId()) continue;
+    const VertexId a1 = m.source(h), a2 = m.target(h), ps = m.source(p), pt = m.target(p);
+    const Eigen::Vector2d ta = ev(cm.u(a2)) - ev(cm.u(a1)), tb = ev(cm.u(ps)) - ev(cm.u(pt));
+    if (!(ta.norm() > 0) || !(tb.norm() > 0)) continue;
+    // R maps this panel's directions to the partner's: ta -> tb, its left normal -> tb's
+    const Eigen::Matrix2d R = frame(tb.normalized()) * frame(ta.normalized()).transpose();
+    mapped.emplace_back(a1.idx(), Tensor2(R.transpose() * cm.sizing(pt) * R));
+    mapped.emplace_back(a2.idx(), Tensor2(R.transpose() * cm.sizing(ps) * R));
+  }
+  std::stable_sort(mapped.begin(), mapped.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Tensor2> parts;
+  for (std::size_t i = 0; i < mapped.size();) {
+    const std::uint32_t v = mapped[i].first;
+    parts.assign(1, cm.sizing(VertexId(v)));
+    for (; i < mapped.size() && mapped[i].first == v; ++i) parts.push_back(0.5 * (mapped[i].second + mapped[i].second.transpose()));
+    cm.sizing(VertexId(v)) = tensor_max(parts);
   }
 }
 

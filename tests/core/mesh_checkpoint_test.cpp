@@ -34,6 +34,8 @@ void expect_identical(const ClothMesh& a, const ClothMesh& b) {
     EXPECT_EQ(a.pinned(v), b.pinned(v));
     EXPECT_EQ(a.preserved(v), b.preserved(v));
     EXPECT_TRUE(a.sizing(v) == b.sizing(v));
+    EXPECT_EQ(a.node(v), b.node(v)) << "vertex " << i;
+    if (a.node(v) >= 0) EXPECT_EQ(a.node_vertices(a.node(v)).size(), b.node_vertices(b.node(v)).size());
   }
   for (std::size_t i = 0; i < ma.num_halfedges(); ++i) {
     const HalfedgeId h(static_cast<std::uint32_t>(i));
@@ -41,6 +43,7 @@ void expect_identical(const ClothMesh& a, const ClothMesh& b) {
     EXPECT_EQ(ma.next(h), mb.next(h));
     EXPECT_EQ(ma.prev(h), mb.prev(h));
     EXPECT_EQ(ma.face(h), mb.face(h));
+    EXPECT_EQ(a.seam(h), b.seam(h)) << "halfedge " << i;
   }
   for (std::size_t i = 0; i < ma.num_faces(); ++i) {
     const FaceId f(static_cast<std::uint32_t>(i));
@@ -126,4 +129,24 @@ TEST(MeshImage, DamagedImagesAreRefusedWithTheirSource) {
   const std::uint32_t huge = 0x7fffffff;
   std::memcpy(&bad[16], &huge, sizeof huge);
   EXPECT_NE(error_of(bad).find("vertex halfedge 2147483647 out of range"), std::string::npos) << error_of(bad);
+}
+
+// A seamed mesh (two squares sewn along one edge): nodes and sewn flags come back, and the
+// node index with them.
+TEST(MeshImage, SeamsRoundTrip) {
+  TriangleSoup s;
+  s.x = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}};
+  s.u = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {3, 0}, {4, 0}, {4, 1}, {3, 1}};
+  s.node = {0, 1, 2, 3, 1, 5, 6, 2};
+  s.tris = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  ClothMesh m = build_cloth_mesh(s);
+  ASSERT_TRUE(m.has_seams());
+  std::stringstream ss;
+  write_mesh_image(m, ss);
+  ClothMesh back;
+  read_mesh_image(ss, back, "image");
+  expect_identical(m, back);
+  int sewn = 0;
+  for (HalfedgeId h : back.mesh().halfedges()) sewn += back.seam(h) && back.seam_partner(h) != HalfedgeId();
+  EXPECT_EQ(sewn, 2);
 }

@@ -101,18 +101,26 @@ TEST(ObjRead, BadInputsGiveFileAndLine) {
   expect_parse_error("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3\n", 7, "some corners only");
 }
 
-TEST(ObjRead, SeamIsRejectedWithBothLines) {
-  // Vertex 1 is used with vt 1 on line 9 and with vt 5 (different coordinates) on line 10.
+TEST(ObjRead, AVertexWithTwoMaterialPointsIsASeamNode) {
+  // Vertex 1 is used with vt 1 and vt 5 (different coordinates): two material vertices of one
+  // world node, the second appended after every `v`.
+  const TriangleSoup s = parse(
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
+      "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n");
+  ASSERT_EQ(s.x.size(), 5u);
+  EXPECT_EQ(s.node, (std::vector<int>{0, 1, 2, 3, 0}));
+  EXPECT_EQ(s.x[4], s.x[0]);
+  EXPECT_EQ(s.u[4], Eigen::Vector2d(0.5, 0.5));
+  EXPECT_EQ(s.tris[1][0], 4);
+  EXPECT_EQ(s.x_line[4], 1) << "the extra material vertex names its v line";
   expect_parse_error(
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
       "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\nvt 0.5 0.5\n",
-      10, "out of range");  // vt 5 is defined after its use: out of range first
-  expect_parse_error(
-      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
-      "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n",
-      11, "seams are not supported yet");
-  // Two different vt indices with the same coordinates are not a seam.
-  EXPECT_NO_THROW(parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 0 0\nf 1/1 2/2 3/3\nf 1/4 3/3 2/2\n"));
+      10, "out of range");  // vt 5 is defined after its use
+  // Two different vt indices with the same coordinates are one material point, not a seam.
+  const TriangleSoup one = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 0 0\nf 1/1 2/2 3/3\nf 1/4 3/3 2/2\n");
+  EXPECT_EQ(one.x.size(), 3u);
+  EXPECT_TRUE(one.node.empty());
 }
 
 TEST(ObjValidate, NamesNonManifoldEdge) {

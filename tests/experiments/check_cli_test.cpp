@@ -25,8 +25,21 @@ TEST(CheckCli, ExitCodesAndMessages) {
       {"malformed", "v 0 0 0\nv 1 0 x\n", 2, "malformed.obj:2: malformed number"},
       {"range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", 2, "range.obj:4: vertex index 9 out of range"},
       {"quad", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", 2, "quad.obj:5: face with 4 vertices"},
-      {"seam", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 9 9\nf 1/1 2/2 3/3\nf 1/4 3/3 2/2\n", 2,
-       "seam.obj:9: vertex 1 is used with two different texture coordinates"},
+      // Two panels sewn along world edge 2-3 (shared v, one vt per panel corner).
+      {"seamed",
+       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 3 0\nvt 4 0\n"
+       "vt 4 1\nvt 3 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\nf 2/5 5/6 6/7\nf 2/5 6/7 3/8\n",
+       0, "\"sewn_edges\":1,\"world_nodes\":6"},
+      // Two panels sewn along world edge 1-2, both walking it the same way (one is mirrored).
+      {"seam_orientation",
+       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.5 -1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 5 0\nvt 6 0\nvt 5.5 1\n"
+       "f 1/1 2/2 3/3\nf 1/4 2/5 4/6\n",
+       1, "1 violation\nseam_orientation at world edge between node 0"},
+      // A second panel touching the first at one vertex only (no sewn edge).
+      {"seam_point",
+       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 5 0\nvt 4 0\nvt 5 -1\n"
+       "f 1/1 2/2 3/3\nf 1/4 4/5 5/6\n",
+       1, "seam_vertex"},
       {"nan", "v 0 0 nan\n", 2, "nan.obj:1: non-finite"},
       {"empty", "", 2, "empty.obj: empty mesh file"},
       {"fin",

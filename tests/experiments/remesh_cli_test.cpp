@@ -95,7 +95,7 @@ TEST(RemeshCli, FuzzBadOptionsAreClearErrors) {
       {"--ops -1", "--ops must be non-negative (got -1)"},
       {"--ops abc", "--ops: expected an integer, got 'abc'"},
       {"--ops 10 --seed -4", "--seed must be non-negative (got -4)"},
-      {"--mesh torus --ops 10", "unknown mesh 'torus' (known: sheet, hole, holes, two-components, or an OBJ file)"},
+      {"--mesh torus --ops 10", "unknown mesh 'torus' (known: sheet, hole, holes, two-components, seamed, or an OBJ file)"},
       {"--mesh " + dir + "/missing.obj --ops 10", dir + "/missing.obj"},
       {"--faces 0 --ops 10", "--faces must be positive (got 0)"},
       {"--faces lots", "--faces: expected an integer, got 'lots'"},
@@ -115,11 +115,14 @@ TEST(RemeshCli, FuzzBadOptionsAreClearErrors) {
 TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
   std::uint64_t seed = loom::test::test_seed(9);
   std::cout << "seed " << seed << "\n";
-  for (const char* mesh : {"sheet", "holes", "two-components"}) {
+  for (const char* mesh : {"sheet", "holes", "two-components", "seamed"}) {
     auto r = run_loom(std::string("fuzz --mesh ") + mesh + " --ops 2000 --json --seed " + std::to_string(seed));
     ASSERT_EQ(r.exit_code, 0) << r.out;
     auto j = parse_json(r.out);
     EXPECT_TRUE(j["ok"].get<bool>());
+    // Only the seamed tube has sewn edges to split (in pairs).
+    if (std::string(mesh) == "seamed") EXPECT_GT(j["seam_splits"].get<long>(), 0);
+    else EXPECT_EQ(j["seam_splits"].get<long>(), 0) << mesh;
     EXPECT_EQ(j["euler_characteristic"][0], j["euler_characteristic"][1]);
     EXPECT_EQ(j["boundary_loops"][0], j["boundary_loops"][1]);
     EXPECT_NEAR(j["material_area"][0].get<double>(), j["material_area"][1].get<double>(), 1e-12);

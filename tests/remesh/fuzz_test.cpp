@@ -342,3 +342,30 @@ TEST(Fuzz, ACollapseNeverRemovesAReferenceCornerOfTwoHoles) {
     EXPECT_GT(r.collapse.performed, 500) << "seed " << seed;
   }
 }
+
+// On the seamed tube: seam splits happen, and a seam broken after an operation (one side of a
+// node moved in the world) is reported at once by the local check.
+TEST(Fuzz, ASeamOpenedByAnOperationIsReportedAtOnce) {
+  const std::uint64_t seed = test::test_seed(15);
+  std::cout << "seed " << seed << "\n";
+  core::ClothMesh m = core::build_cloth_mesh(remesh::fuzz_mesh("seamed", 1000));
+  remesh::FuzzOptions opt;
+  opt.ops = 3000;
+  opt.seed = seed;
+  opt.full_check_every = 0;
+  long corrupted_at = -1, seam_splits_seen = 0;
+  opt.after_operation = [&](core::ClothMesh& cm, const remesh::FuzzEvent& ev) {
+    if (!ev.performed || std::string(ev.kind) != "split" || ev.touched.size() != 2) return;
+    ++seam_splits_seen;  // a sewn edge: the new vertex and its partner
+    if (corrupted_at >= 0 || seam_splits_seen < 5) return;
+    const core::VertexId v(static_cast<core::Mesh::size_type>(ev.touched.at(1)));
+    cm.x(v) = core::Point3(cm.x(v).x(), cm.x(v).y(), cm.x(v).z() + 1e-9);
+    corrupted_at = ev.op_index;
+  };
+  remesh::FuzzResult r = remesh::run_fuzz(m, opt);
+  ASSERT_GE(corrupted_at, 0) << "fewer than 5 seam splits in " << opt.ops << " operations";
+  ASSERT_FALSE(r.ok);
+  EXPECT_EQ(r.op_index, corrupted_at);
+  EXPECT_TRUE(has_kind(r, "seam_open")) << core::format_violations(r.violations);
+  EXPECT_GE(r.seam_splits, 5);
+}

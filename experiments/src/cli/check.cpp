@@ -9,6 +9,8 @@
 #include "loom/core/params_io.hpp"
 #include "loom/experiments/cli.hpp"
 
+#include <algorithm>
+
 namespace loom::experiments {
 
 int cmd_check(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
@@ -63,6 +65,12 @@ int cmd_check(const std::vector<std::string>& argv, std::ostream& out, std::ostr
                       {"faces", mesh.num_faces()}, {"euler_characteristic", r.euler_characteristic},
                       {"boundary_loops", r.boundary_loops}, {"components", r.components},
                       {"material_area", r.material_area}};
+  if (mesh.has_seams()) {  // sewn edges (pairs of sewn boundary edges) and world points
+    long sewn = 0;
+    for (auto h : mesh.mesh().halfedges()) sewn += mesh.seam(h);
+    stats["sewn_edges"] = sewn / 2;
+    stats["world_nodes"] = soup.node.empty() ? 0 : *std::max_element(soup.node.begin(), soup.node.end()) + 1;
+  }
   report(r.ok(), r.violations, stats);
   return r.ok() ? 0 : 1;
 }

@@ -158,7 +158,7 @@ const std::vector<Command>& commands() {
        "mesh quality in material, world and metric space", cmd_quality,
        "  --size SPEC   measure edges in this size field's metric too\n"
        "  --json        print the report as JSON\n"},
-      {"fuzz", "loom fuzz [--mesh sheet|hole|holes|two-components|M.obj] [--faces N] [--ops N] [--seed S] [--check-every K] [--json]",
+      {"fuzz", "loom fuzz [--mesh sheet|hole|holes|two-components|seamed|M.obj] [--faces N] [--ops N] [--seed S] [--check-every K] [--json]",
        "random splits, flips, collapses and vertex relocations, mostly legal ones chosen by a metric, the face count oscillating around "
        "its start; checked: the touched star after each performed op, the op's neighbourhood and the element counts "
        "bit for bit unchanged after each refused op, the whole mesh every K ops and at the end (exit 0 clean, 1 violation)",

@@ -22,7 +22,7 @@ namespace loom::experiments {
 
 namespace {
 std::string remesh_fuzz_usage() {
-  return "loom fuzz [--mesh sheet|hole|holes|two-components|M.obj] [--faces N] [--ops N] [--seed S] "
+  return "loom fuzz [--mesh sheet|hole|holes|two-components|seamed|M.obj] [--faces N] [--ops N] [--seed S] "
          "[--check-every K] [--json]";
 }
 }  // namespace
@@ -137,7 +137,7 @@ int cmd_fuzz(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   core::json j = {{"mesh", name}, {"seed", opt.seed}, {"ops", opt.ops}, {"ok", r.ok},
                   {"attempted", r.attempted}, {"performed", performed},
                   {"splits", r.splits}, {"flips", r.flips}, {"collapses", r.collapses}, {"relocations", r.relocations}, {"refused", r.refused},
-                  {"wild", r.wild}};
+                  {"wild", r.wild}, {"seam_splits", r.seam_splits}, {"seam_collapses", r.seam_collapses}};
   j["by_kind"] = core::json::object();
   const std::pair<const char*, const remesh::FuzzOpCounts*> kinds[] = {
       {"split", &r.split}, {"flip", &r.flip}, {"collapse", &r.collapse}, {"relocate", &r.relocate}};

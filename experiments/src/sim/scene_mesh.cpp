@@ -73,6 +73,14 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
     mesh->velocity(v) = core::Vector3(vel.x(), vel.y(), vel.z());
   }
   if (mesh->num_faces() == 0) throw ConfigError(key_path, "the cloth has no faces");
+  if (mesh->has_seams()) {
+    long sewn = 0;
+    for (auto h : mesh->mesh().halfedges()) sewn += mesh->seam(h);
+    throw ConfigError(key_path + ".mesh",
+                      "the mesh has seams (" + std::to_string(sewn / 2) + (sewn / 2 == 1 ? " sewn edge" : " sewn edges") +
+                          "): seamed meshes are read, checked, remeshed and fuzzed (loom check, loom remesh, "
+                          "loom fuzz --mesh seamed), but the simulation does not act on shared world nodes yet");
+  }
   const int n = static_cast<int>(mesh->num_vertices());
   for (std::size_t k = 0; k < c.preserve_vertices.size(); ++k) {
     const int id = c.preserve_vertices[k];

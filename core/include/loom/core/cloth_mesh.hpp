@@ -7,7 +7,9 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <map>
 #include <string>
+#include <vector>
 
 namespace loom::core {
 
@@ -32,6 +34,15 @@ using SizingTensor = Eigen::Matrix2d;
 //           sizing (SizingTensor, m^-2)
 //   face:   face_sizing (SizingTensor, m^-2)
 // World positions are the Surface_mesh points themselves.
+//
+// Seams (panels sewn into one garment): the mesh is the panels' material triangulation, each
+// panel with its own boundary, glued by a node map. Material vertices that are one world point
+// share a node id, node(v) >= 0, and keep the same world position; a vertex alone at its world
+// point has node -1. A sewn edge is a boundary edge of the material mesh whose face-side
+// halfedge h has seam(h); its partner is the face-side halfedge of another boundary edge between
+// the same two nodes, walked the other way (both panels counter-clockwise in u and the garment
+// consistently oriented). Flips never touch boundary edges, so never cross a seam; a split of a
+// sewn edge splits its partner at the same world point (remesh/operations.hpp).
 class ClothMesh {
  public:
   ClothMesh();
@@ -67,6 +78,24 @@ class ClothMesh {
   const SizingTensor& sizing(VertexId v) const { return sizing_[v]; }
   SizingTensor& sizing(VertexId v) { return sizing_[v]; }
 
+  // Seams (above). A vertex's node; setting it keeps the node index up to date.
+  int node(VertexId v) const { return node_[v]; }
+  void set_node(VertexId v, int node);
+  // A node id no vertex uses yet.
+  int new_node() { return next_node_++; }
+  // The vertices of node n (none for n < 0 or an unused id), in the order they joined it.
+  const std::vector<VertexId>& node_vertices(int n) const;
+  bool seam(HalfedgeId h) const { return seam_[h]; }
+  void set_seam(HalfedgeId h, bool sewn) { seam_[h] = sewn; }
+  // The sewn partner of face-side boundary halfedge h: a halfedge h2 != h with seam(h2), from a
+  // vertex of h's target node to a vertex of h's source node. Null when there is none (h not
+  // on a seam, or its nodes are -1). The first such halfedge when there are several (a broken
+  // mesh; the invariant checker reports it).
+  HalfedgeId seam_partner(HalfedgeId h) const;
+  // Every sewn halfedge h2 != h from a vertex of node `from` to a vertex of node `to`.
+  std::vector<HalfedgeId> sewn_halfedges(int from, int to, HalfedgeId except = HalfedgeId()) const;
+  bool has_seams() const { return !node_vertices_.empty(); }
+
   // Face attributes.
   const SizingTensor& face_sizing(FaceId f) const { return face_sizing_[f]; }
   SizingTensor& face_sizing(FaceId f) { return face_sizing_[f]; }
@@ -94,6 +123,12 @@ class ClothMesh {
   Mesh::Property_map<VertexId, bool> preserved_;
   Mesh::Property_map<VertexId, SizingTensor> sizing_;
   Mesh::Property_map<FaceId, SizingTensor> face_sizing_;
+  Mesh::Property_map<VertexId, int> node_;
+  Mesh::Property_map<HalfedgeId, bool> seam_;
+  // node id -> its vertices (only ids >= 0 in use); rebuilt by collect_garbage.
+  std::map<int, std::vector<VertexId>> node_vertices_;
+  int next_node_ = 0;
+  void rebuild_node_index();
 };
 
 }  // namespace loom::core

@@ -63,7 +63,9 @@ struct InvariantReport {
 //   invalid_halfedge, non_triangle_face, inconsistent_orientation, duplicate_edge,
 //   non_manifold_vertex, isolated_vertex, non_finite_value, inverted_material_triangle,
 //   degenerate_material_triangle, euler_characteristic, boundary_loops, material_area,
-//   boundary_moved, boundary_corner_missing, pinned_vertex_missing
+//   boundary_moved, boundary_corner_missing, pinned_vertex_missing,
+//   and on meshes with seams (cloth_mesh.hpp): seam_partner, seam_orientation, seam_open,
+//   seam_vertex, seam_index
 InvariantReport check_invariants(const ClothMesh& mesh,
                                  const InvariantReference* reference = nullptr);
 

@@ -19,9 +19,17 @@ struct TriangleSoup {
   std::vector<std::array<int, 3>> tris;  // counter-clockwise in u
   std::vector<int> tri_line;             // source line per triangle (0 when generated)
   std::vector<int> x_line;               // source line per vertex (empty or 0 when generated)
+  // Seams: per vertex, its world node (an OBJ file's `v` index) when several vertices (material
+  // points of different panels) are one world point; empty: every vertex is its own world point.
+  std::vector<int> node;
   std::string source;                    // file name, or a description of the generator
 };
 
+// Seam defects (with `node`): vertices of one node at different world points (seam_open); a
+// world edge used by more than two faces, or by a sewn pair and an interior edge
+// (seam_non_manifold); two panels sewn with opposite orientations, walking the shared edge the
+// same way (seam_orientation); a node glued at an interior point of a panel, or at a boundary
+// vertex with no sewn edge (seam_vertex: the panels touch at a point only).
 // Every defect that keeps the soup from being a cloth: index out of range, repeated vertex,
 // isolated vertex, non-manifold edge or vertex, inconsistent orientation, inverted or degenerate
 // material triangle (decided by CGAL's exact orientation predicate), non-finite values.

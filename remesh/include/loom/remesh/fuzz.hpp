@@ -89,6 +89,8 @@ struct FuzzResult {
   std::string op;              // "split", "flip", "collapse" or "relocate" (with the element)
   std::vector<core::Violation> violations;
   long splits = 0, flips = 0, collapses = 0, relocations = 0, refused = 0;  // performed per kind; refused in all
+  long seam_splits = 0;        // of the splits, those of a sewn edge (both halves split together)
+  long seam_collapses = 0;     // of the collapses, those along a seam (both sides together)
   FuzzOpCounts split, flip, collapse, relocate;           // per kind: performed and refused
   std::map<std::string, long> refused_by;  // "collapse:low_aspect" -> count (ordered map)
   long attempted = 0;          // operations attempted (== options.ops on a clean run)

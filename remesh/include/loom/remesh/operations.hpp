@@ -40,6 +40,8 @@ enum class OpStatus {
                        // than collapse_max_world_deviation (collapse_world_deviation)
   StrainChange,        // relocate: a new face's principal stretch would leave the old star's
                        // range by more than improve.max_strain_change
+  Seam,                // collapse or relocation: the vertex lies on a seam (a shared world node,
+                       // core::ClothMesh): removing or moving it would open the seam
 };
 const char* to_string(OpStatus s);
 
@@ -58,16 +60,21 @@ struct AttributeTransfer {
 struct SplitResult {
   OpStatus status = OpStatus::Removed;
   core::VertexId vertex;         // the new midpoint vertex
+  core::VertexId partner;        // a sewn edge's: the new vertex of its partner (same node), else null
 };
 
 struct CollapseResult {
   OpStatus status = OpStatus::Removed;
   core::VertexId survivor;       // the kept vertex (carries the attributes of target(h))
+  core::VertexId partner;        // a collapse along a seam: the survivor on the other side, else null
 };
 
 class MeshOperations {
  public:
   MeshOperations(core::ClothMesh& mesh, const RemeshParams& params, AttributeTransfer transfer = {});
+
+  // The sewn partner (a face-side halfedge) of edge e, or null when e is not sewn.
+  core::HalfedgeId sewn_partner(core::EdgeId e) const;
 
   core::ClothMesh& mesh() { return mesh_; }
   const core::ClothMesh& mesh() const { return mesh_; }
@@ -79,7 +86,10 @@ class MeshOperations {
   double edge_size(core::HalfedgeId h) const;
 
   // Splits the edge at its midpoint; both adjacent faces are split in two. Refused (Inverted)
-  // when the rounded midpoint would make a new triangle non-positive (exact predicate).
+  // when the rounded midpoint would make a new triangle non-positive (exact predicate). A sewn
+  // edge (core::ClothMesh seams) is split together with its partner, at its own material
+  // midpoint and the same world point: both new vertices share a new node and the four halves
+  // are sewn; refused unless both splits are legal.
   SplitResult split(core::EdgeId e);
   // Anisotropic Delaunay test with hysteresis ε (METHOD.md §3): true when the edge should flip.
   // False for boundary edges.
@@ -104,7 +114,10 @@ class MeshOperations {
   // fields that change fast across a few edges; after it, guarded flips keep every edge <= 1.
   void guard_flip_sizes(bool on) { flip_size_guard_ = on; }
   bool flip_sizes_guarded() const { return flip_size_guard_; }
-  // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules).
+  // Collapses source(h) into target(h) when legal (METHOD.md §3 collapse rules). A vertex on a
+  // seam goes only along its seam (h a sewn edge), together with its partner on the other side
+  // into the partner of target(h): both collapses legal, their one-rings disjoint, the node of
+  // exactly these two vertices; Seam otherwise. The sewn edges around a collapse stay sewn.
   CollapseResult collapse(core::HalfedgeId h);
   OpStatus can_collapse(core::HalfedgeId h) const;
   // For collapsing source(h) = v0 into target(h) = v1: the largest distance (m) between the world
@@ -160,6 +173,14 @@ class MeshOperations {
   long world_refused_collapses() const { return world_refused_collapses_; }
 
  private:
+  // One edge's split (split() handles seams); with check_only, only its legality, unchanged.
+  SplitResult split_one(core::EdgeId e, bool check_only);
+  // One collapse's legality and the collapse itself (collapse() handles seams).
+  OpStatus can_collapse_one(core::HalfedgeId h) const;
+  core::VertexId collapse_one(core::HalfedgeId h);
+  // For a collapse of seam vertex source(h) along its sewn edge: the halfedge v0' -> v1' of the
+  // partner edge, or null when the collapse cannot go along the seam.
+  core::HalfedgeId seam_collapse_partner(core::HalfedgeId h) const;
   core::ClothMesh& mesh_;
   RemeshParams params_;
   AttributeTransfer transfer_;

@@ -46,7 +46,15 @@ struct SizingStats {
 // naming the face and criterion when a tensor is not finite.
 void compute_sizing(core::ClothMesh& mesh, const SizingParams& p, const SizingContext& ctx = {},
                     SizingStats* stats = nullptr);
-// Vertex sizing = material-area-weighted mean of the incident face tensors.
+// Vertex sizing = material-area-weighted mean of the incident face tensors; on a seam
+// (core::ClothMesh), then seam_sizing_max.
 void compute_vertex_sizing(core::ClothMesh& mesh);
+// Makes the sizing field continuous across seams: each vertex on a sewn edge takes the tensor
+// maximum (combine "max", sizing_tensors.hpp) of its own tensor and its partners' across the
+// sewn edges at it, each mapped into its panel's material frame by the rotation R that takes
+// the sewn edge's direction in this panel to the same world direction in the other
+// (M' = Rᵀ M R). Both sides of a seam then ask for the finer of the two sizes. Uses the tensors
+// as they were before the call (the result does not depend on the order).
+void seam_sizing_max(core::ClothMesh& mesh);
 
 }  // namespace loom::remesh

@@ -1,11 +1,104 @@
 #include "loom/core/export.hpp"
 
+#include <array>
+#include <vector>
+
 #include "loom/core/cloth_mesh.hpp"
 #include "loom/core/errors.hpp"
 
 namespace loom::core {
 
+namespace {
+
+// Rows over world nodes (mesh_arrays.hpp): the vertices of a node share the row of the first.
+MeshArrays export_nodes(const ClothMesh& cm) {
+  const Mesh& m = cm.mesh();
+  MeshArrays a;
+  a.index.to_dense.assign(m.num_vertices(), -1);
+  std::vector<VertexId> first;
+  for (VertexId v : m.vertices()) {
+    if (a.index.to_dense[v.idx()] >= 0) continue;  // a node's first vertex, given its row earlier
+    const int node = cm.node(v);
+    const VertexId f = node >= 0 ? cm.node_vertices(node).front() : v;
+    if (f != v && a.index.to_dense[f.idx()] >= 0) {
+      a.index.to_dense[v.idx()] = a.index.to_dense[f.idx()];
+      continue;
+    }
+    if (f != v) {  // the node's first vertex comes later in vertex order: give it the row now
+      a.index.to_dense[f.idx()] = static_cast<int>(first.size());
+      a.index.to_dense[v.idx()] = static_cast<int>(first.size());
+      first.push_back(f);
+      continue;
+    }
+    a.index.to_dense[v.idx()] = static_cast<int>(first.size());
+    first.push_back(v);
+  }
+  const int n = static_cast<int>(first.size());
+  a.x.resize(n, 3);
+  a.x0.resize(n, 3);
+  a.v.resize(n, 3);
+  a.u.resize(n, 2);
+  a.boundary.assign(n, 0);
+  a.pinned.assign(n, 0);
+  a.index.to_mesh.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const VertexId v = first[i];
+    a.index.to_mesh[i] = static_cast<std::uint32_t>(v.idx());
+    const Point3& p = cm.x(v);
+    const Point3& p0 = cm.x0(v);
+    const Vector3& vel = cm.velocity(v);
+    a.x.row(i) << p.x(), p.y(), p.z();
+    a.x0.row(i) << p0.x(), p0.y(), p0.z();
+    a.v.row(i) << vel.x(), vel.y(), vel.z();
+    a.u.row(i) << cm.u(v).x(), cm.u(v).y();
+  }
+  for (VertexId v : m.vertices()) {  // a node is pinned when any of its vertices is
+    const int i = a.index.to_dense[v.idx()];
+    if (cm.pinned(v)) a.pinned[i] = 1;
+  }
+  // World boundary: an unsewn boundary edge.
+  for (HalfedgeId h : m.halfedges())
+    if (!m.is_border(h) && m.is_border(m.opposite(h)) && !cm.seam(h))
+      a.boundary[a.index.to_dense[m.source(h).idx()]] = a.boundary[a.index.to_dense[m.target(h).idx()]] = 1;
+  auto dense = [&](VertexId v) { return a.index.to_dense[v.idx()]; };
+  a.faces.resize(static_cast<int>(m.number_of_faces()), 3);
+  a.face_u.resize(static_cast<int>(m.number_of_faces()), 6);
+  std::vector<int> face_dense(m.num_faces(), -1);
+  int fi = 0;
+  for (FaceId f : m.faces()) {
+    auto vs = cm.face_vertices(f);
+    a.faces.row(fi) << dense(vs[0]), dense(vs[1]), dense(vs[2]);
+    for (int k = 0; k < 3; ++k) a.face_u(fi, 2 * k) = cm.u(vs[k]).x(), a.face_u(fi, 2 * k + 1) = cm.u(vs[k]).y();
+    face_dense[f.idx()] = fi++;
+  }
+  // Hinges: every interior edge, then one per sewn pair (the panels' faces across the seam).
+  std::vector<std::array<int, 6>> hinges;
+  for (EdgeId e : m.edges()) {
+    if (m.is_border(e)) continue;
+    const HalfedgeId h = m.halfedge(e), o = m.opposite(h);
+    hinges.push_back({dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
+                      dense(m.target(m.next(o))), face_dense[m.face(h).idx()], face_dense[m.face(o).idx()]});
+  }
+  for (HalfedgeId h : m.halfedges()) {
+    if (!cm.seam(h)) continue;
+    const HalfedgeId p = cm.seam_partner(h);
+    if (p == HalfedgeId() || p.idx() < h.idx()) continue;  // each pair once
+    hinges.push_back({dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
+                      dense(m.target(m.next(p))), face_dense[m.face(h).idx()], face_dense[m.face(p).idx()]});
+  }
+  a.hinges.resize(static_cast<int>(hinges.size()), 4);
+  a.hinge_faces.resize(static_cast<int>(hinges.size()), 2);
+  for (std::size_t i = 0; i < hinges.size(); ++i) {
+    a.hinges.row(i) << hinges[i][0], hinges[i][1], hinges[i][2], hinges[i][3];
+    a.hinge_faces.row(i) << hinges[i][4], hinges[i][5];
+  }
+  return a;
+}
+
+}  // namespace
+
 MeshArrays export_arrays(const ClothMesh& cm) {
+  if (cm.has_seams()) return export_nodes(cm);
   const Mesh& m = cm.mesh();
   MeshArrays a;
   const int n = static_cast<int>(m.number_of_vertices());
@@ -64,6 +157,20 @@ MeshArrays export_arrays(const ClothMesh& cm) {
 
 void import_arrays(ClothMesh& cm, const MeshArrays& a) {
   const Mesh& m = cm.mesh();
+  if (a.face_u.rows() > 0) {  // rows are nodes: every vertex takes its node's row
+    if (a.index.to_dense.size() != m.num_vertices())
+      throw Error("import_arrays: the arrays' index covers " + std::to_string(a.index.to_dense.size()) +
+                  " vertex slots but the mesh has " + std::to_string(m.num_vertices()) + " (topology changed since export)");
+    for (VertexId v : m.vertices()) {
+      const int i = a.index.to_dense[v.idx()];
+      if (i < 0 || i >= a.num_vertices())
+        throw Error("import_arrays: mesh vertex " + std::to_string(v.idx()) + " has no row (topology changed since export)");
+      cm.x(v) = Point3(a.x(i, 0), a.x(i, 1), a.x(i, 2));
+      cm.x0(v) = Point3(a.x0(i, 0), a.x0(i, 1), a.x0(i, 2));
+      cm.velocity(v) = Vector3(a.v(i, 0), a.v(i, 1), a.v(i, 2));
+    }
+    return;
+  }
   if (static_cast<std::size_t>(a.x.rows()) != m.number_of_vertices() ||
       a.index.to_mesh.size() != m.number_of_vertices())
     throw Error("import_arrays: arrays hold " + std::to_string(a.x.rows()) +

@@ -373,4 +373,25 @@ void write_obj(const MatX3& x, const MatX2& u, const MatX3i& faces, const std::s
   write_file_atomic(path, out.str());
 }
 
+void write_obj(const MatX3& x, const MatX6& face_u, const MatX3i& faces, const std::string& path, double uv_scale) {
+  if (face_u.rows() != faces.rows())
+    throw Error("write_obj: " + std::to_string(faces.rows()) + " faces but " + std::to_string(face_u.rows()) +
+                " rows of corner material coordinates");
+  std::ostringstream out;
+  out << std::setprecision(17);
+  for (int i = 0; i < x.rows(); ++i) out << "v " << x(i, 0) << ' ' << x(i, 1) << ' ' << x(i, 2) << '\n';
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) out << "vt " << face_u(f, 2 * k) / uv_scale << ' ' << face_u(f, 2 * k + 1) / uv_scale << '\n';
+  for (int f = 0; f < faces.rows(); ++f) {
+    out << 'f';
+    for (int k = 0; k < 3; ++k) {
+      const int v = faces(f, k);
+      if (v < 0 || v >= x.rows()) throw Error("write_obj: face " + std::to_string(f) + " names vertex " + std::to_string(v));
+      out << ' ' << v + 1 << '/' << 3 * f + k + 1;
+    }
+    out << '\n';
+  }
+  write_file_atomic(path, out.str());
+}
+
 }  // namespace loom::core

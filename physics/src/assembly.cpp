@@ -110,8 +110,19 @@ Eigen::VectorXd hinge_bending_stiffness(const State& s) {
     for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
     // ARCSIM_FORMAT.md §7.4: ARCSim's θ has the opposite sign of Loom's dihedral_angle
     const double theta = -bending::dihedral_angle(x);
-    const Eigen::Vector2d du = (s.u.row(t[1]) - s.u.row(t[0])).transpose();  // vert n0 -> n1, both sides
-    const double kappa = hinge_curvature(theta, du.norm(), material_area(t[0], t[1], t[2]), material_area(t[1], t[0], t[3]));
+    Eigen::Vector2d du;
+    double a1, a2;
+    if (s.face_u.rows() > 0) {  // seams: each face's own corners (physics/state.hpp)
+      const int f1 = s.hinge_faces(i, 0), f2 = s.hinge_faces(i, 1);
+      du = Eigen::Vector2d::Zero();
+      for (int c = 0; c < 3; ++c)
+        if (s.faces(f1, c) == t[0]) du = corner_u(s, f1, (c + 1) % 3) - corner_u(s, f1, c);
+      a1 = s.rest_area[f1], a2 = s.rest_area[f2];
+    } else {
+      du = (s.u.row(t[1]) - s.u.row(t[0])).transpose();  // vert n0 -> n1, both sides
+      a1 = material_area(t[0], t[1], t[2]), a2 = material_area(t[1], t[0], t[3]);
+    }
+    const double kappa = hinge_curvature(theta, du.norm(), a1, a2);
     if (!std::isfinite(kappa)) not_finite("curvature of hinge " + std::to_string(i));
     k[i] = data->bending_edge_stiffness(kappa, du, du);
   });

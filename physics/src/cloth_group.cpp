@@ -55,6 +55,14 @@ ClothGroup group_cloths(const std::vector<const State*>& cloths) {
     std::fill(g.cloth_of.begin() + o, g.cloth_of.begin() + o + k, static_cast<int>(c));
     out.faces.middleRows(g.face_offset[c], s.num_faces()) = (s.faces.array() + o).matrix();
   }
+  bool seams = false;
+  for (const State* s : cloths) seams |= s->face_u.rows() > 0;
+  if (seams) {  // every face's corners, from u where a cloth has no seams
+    out.face_u.resize(m, 6);
+    for (std::size_t c = 0; c < cloths.size(); ++c)
+      for (int f = 0; f < cloths[c]->num_faces(); ++f)
+        for (int k = 0; k < 3; ++k) out.face_u.block<1, 2>(g.face_offset[c] + f, 2 * k) = corner_u(*cloths[c], f, k).transpose();
+  }
   return g;
 }
 

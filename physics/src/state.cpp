@@ -40,8 +40,7 @@ void rebuild_rest_data(State& s, bool rest_angles_from_world) {
                         std::to_string(t[k]) + " but there are " + std::to_string(n));
     Eigen::Matrix2d beta;
     double area = 0;
-    if (!stretching::rest_data(s.u.row(t[0]).transpose(), s.u.row(t[1]).transpose(),
-                               s.u.row(t[2]).transpose(), beta, area))
+    if (!stretching::rest_data(corner_u(s, f, 0), corner_u(s, f, 1), corner_u(s, f, 2), beta, area))
       throw MeshError("physics state: face " + std::to_string(f) +
                       " has a non-positive material area (inverted or degenerate rest triangle)");
     s.Dm_inv.row(f) << beta(0, 0), beta(0, 1), beta(1, 0), beta(1, 1);
@@ -57,13 +56,28 @@ void rebuild_rest_data(State& s, bool rest_angles_from_world) {
       if (hv[k] < 0 || hv[k] >= n)
         throw MeshError("physics state: hinge " + std::to_string(i) + " names vertex " +
                         std::to_string(hv[k]) + " but there are " + std::to_string(n));
-    Eigen::Vector2d e = s.u.row(hv[1]) - s.u.row(hv[0]);
-    auto tri_area = [&](int a, int b, int c) {
-      Eigen::Vector2d p = s.u.row(b) - s.u.row(a), q = s.u.row(c) - s.u.row(a);
-      return 0.5 * std::abs(p.x() * q.y() - p.y() * q.x());
-    };
-    double A1 = tri_area(hv[0], hv[1], hv[2]), A2 = tri_area(hv[1], hv[0], hv[3]);
-    s.hinge_weight[i] = e.squaredNorm() / (2.0 * (A1 + A2));  // METHOD.md §4, |e|²/(2(A1+A2))
+    if (s.face_u.rows() > 0) {
+      // With seams the two faces may lie in different panels: the edge's material length is
+      // the first face's (the panels' lengths of a sewn edge may differ), the areas their own.
+      if (s.hinge_faces.rows() != h)
+        throw MeshError("physics state: " + std::to_string(s.hinge_faces.rows()) + " hinge faces for " +
+                        std::to_string(h) + " hinges");
+      const int f1 = s.hinge_faces(i, 0), f2 = s.hinge_faces(i, 1);
+      if (f1 < 0 || f1 >= m || f2 < 0 || f2 >= m)
+        throw MeshError("physics state: hinge " + std::to_string(i) + " names a face out of range");
+      Eigen::Vector2d e = Eigen::Vector2d::Zero();
+      for (int k = 0; k < 3; ++k)  // the corner of f1 at hv[0] to the one at hv[1]
+        if (s.faces(f1, k) == hv[0]) e = corner_u(s, f1, (k + 1) % 3) - corner_u(s, f1, k);
+      s.hinge_weight[i] = e.squaredNorm() / (2.0 * (s.rest_area[f1] + s.rest_area[f2]));
+    } else {
+      Eigen::Vector2d e = s.u.row(hv[1]) - s.u.row(hv[0]);
+      auto tri_area = [&](int a, int b, int c) {
+        Eigen::Vector2d p = s.u.row(b) - s.u.row(a), q = s.u.row(c) - s.u.row(a);
+        return 0.5 * std::abs(p.x() * q.y() - p.y() * q.x());
+      };
+      double A1 = tri_area(hv[0], hv[1], hv[2]), A2 = tri_area(hv[1], hv[0], hv[3]);
+      s.hinge_weight[i] = e.squaredNorm() / (2.0 * (A1 + A2));  // METHOD.md §4, |e|²/(2(A1+A2))
+    }
     if (rest_angles_from_world) s.hinge_rest_angle[i] = bending::dihedral_angle(hinge_coords(s.x, hv));
   }
   ++s.topology_version;
@@ -86,6 +100,12 @@ State build_state(const core::MeshArrays& a, const Material& material, bool rest
   s.faces = a.faces;
   s.hinges = a.hinges;
   s.index = a.index;
+  if (a.face_u.rows() > 0) {
+    if (a.face_u.rows() != a.faces.rows() || a.hinge_faces.rows() != a.hinges.rows())
+      throw MeshError("physics state: mesh arrays disagree on the face or hinge count of the seams");
+    s.face_u = a.face_u;
+    s.hinge_faces = a.hinge_faces;
+  }
   s.material = material;
   rebuild_rest_data(s, rest_angles_from_world);
   return s;

@@ -39,8 +39,7 @@ bool locate_before(const core::MaterialGrid& grid, const physics::State& s, cons
 // The world point and unit normal of face f of state s at material point u (barycentric in
 // the face's material triangle, extrapolated outside it).
 bool point_in_face(const physics::State& s, int f, const Eigen::Vector2d& u, Eigen::Vector3d& x, Eigen::Vector3d& n) {
-  const Eigen::Vector2d a = s.u.row(s.faces(f, 0)).transpose(), b = s.u.row(s.faces(f, 1)).transpose(),
-                        d = s.u.row(s.faces(f, 2)).transpose();
+  const Eigen::Vector2d a = physics::corner_u(s, f, 0), b = physics::corner_u(s, f, 1), d = physics::corner_u(s, f, 2);
   const double det = (b - a).x() * (d - a).y() - (b - a).y() * (d - a).x();
   if (!(std::abs(det) > 0)) return false;
   const Eigen::Vector2d r = u - a;
@@ -53,6 +52,21 @@ bool point_in_face(const physics::State& s, int f, const Eigen::Vector2d& u, Eig
   if (!(n.norm() > 0)) return false;
   n.normalize();
   return true;
+}
+
+// The material grid of a state's faces. With seams (physics/state.hpp) over the faces' own
+// corners: face f of the grid is face f of the state, its corners rows 3f, 3f + 1, 3f + 2.
+core::MaterialGrid material_grid_of(const physics::State& s) {
+  if (s.face_u.rows() == 0) return core::MaterialGrid(s.u, s.faces);
+  const int m = s.num_faces();
+  core::MatX2 u(3 * m, 2);
+  core::MatX3i faces(m, 3);
+  for (int f = 0; f < m; ++f)
+    for (int k = 0; k < 3; ++k) {
+      u.row(3 * f + k) = physics::corner_u(s, f, k).transpose();
+      faces(f, k) = 3 * f + k;
+    }
+  return core::MaterialGrid(u, faces);
 }
 
 // Runs one remesh of cloth c; its RemeshError (a refused estimate, a loop at its bound, a
@@ -149,7 +163,7 @@ bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
   params.rounds = scene_.collision.separation_rounds;
   std::vector<physics::response::SeparationObstacle> obstacles;
   for (int k = 0; k < obstacles_.size(); ++k) obstacles.push_back({obstacles_.positions(k, t), obstacles_.triangles(k)});
-  const core::MaterialGrid grid(before.u, before.faces);
+  const core::MaterialGrid grid = material_grid_of(before);
   const core::MatX3 start = s.x;
   physics::response::SeparationReport r;
   if (sim.num_cloths() == 1) {
@@ -158,6 +172,7 @@ bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
       return locate_before(grid, before, u, x, n);
     };
     physics::response::SeparationCloth cloth{&s.x, &s.u, &s.faces, &s.mass, &s.pinned};
+    if (s.face_u.rows() > 0) cloth.face_u = &s.face_u;
     r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);
   } else {
     // Separated from the other cloths too (held in place: pinned in the merged arrays). Their
@@ -175,6 +190,7 @@ bool RemeshStage::separate_face_pairs(Simulation& sim, int c, double t, const ph
       return point_in_face(m, face, u, x, n);
     };
     physics::response::SeparationCloth cloth{&m.x, &m.u, &m.faces, &m.mass, &m.pinned, &group.cloth_of, c};
+    if (m.face_u.rows() > 0) cloth.face_u = &m.face_u;
     r = physics::response::separate(cloth, obstacles, params, scene_.solver, &lookup);
     s.x = m.x.middleRows(group.offset[c], s.num_vertices());
   }
@@ -274,6 +290,24 @@ void RemeshStage::measure(Simulation& sim) {
   core::json& extra = sim.telemetry_extra();
   extra["invariants_ok"] = ok;
   if (!ok) extra["invariant_violations"] = violations;
+  // Seams: the largest world distance between two material vertices of one node (0 exactly when
+  // the seams are closed), and the sewn edges, over all cloths.
+  double gap = 0;
+  long sewn = 0;
+  bool seams = false;
+  for (int c = 0; c < sim.num_cloths(); ++c) {
+    const core::ClothMesh& m = sim.mesh(c);
+    if (!m.has_seams()) continue;
+    seams = true;
+    for (auto h : m.mesh().halfedges()) sewn += m.seam(h);
+    for (auto v : m.mesh().vertices())
+      if (m.node(v) >= 0)
+        gap = std::max(gap, std::sqrt(CGAL::squared_distance(m.x(v), m.x(m.node_vertices(m.node(v)).front()))));
+  }
+  if (seams) {
+    extra["seam_gap_max"] = gap;
+    extra["sewn_edges"] = sewn / 2;
+  }
   if (sim.num_cloths() > 0) extra["quality"] = remesh::quality_to_json(remesh::measure_quality(sim.mesh(0)));
 }
 

@@ -149,7 +149,10 @@ void RunOutput::write_failure(const Simulation& sim, const std::string& message)
   for (int c = 0; c < sim.num_cloths(); ++c) {
     const std::string name = c == 0 ? "last_good.obj" : "last_good_cloth" + std::to_string(c) + ".obj";
     const physics::State& s = sim.state(c);
-    core::write_obj(s.x, s.u, s.faces, (fs::path(dir_) / name).string(), sim.scene().cloths[c].uv_scale);
+    if (s.face_u.rows() > 0)  // seams: one vt per face corner
+      core::write_obj(s.x, s.face_u, s.faces, (fs::path(dir_) / name).string(), sim.scene().cloths[c].uv_scale);
+    else
+      core::write_obj(s.x, s.u, s.faces, (fs::path(dir_) / name).string(), sim.scene().cloths[c].uv_scale);
   }
   core::write_file_atomic((fs::path(dir_) / "error.txt").string(),
                           message + "\n(last good state: time " + num(sim.time()) + " s, step " +

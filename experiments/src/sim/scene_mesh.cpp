@@ -73,14 +73,6 @@ ClothMeshPtr build_cloth(const ClothSpec& c, const std::string& key_path) {
     mesh->velocity(v) = core::Vector3(vel.x(), vel.y(), vel.z());
   }
   if (mesh->num_faces() == 0) throw ConfigError(key_path, "the cloth has no faces");
-  if (mesh->has_seams()) {
-    long sewn = 0;
-    for (auto h : mesh->mesh().halfedges()) sewn += mesh->seam(h);
-    throw ConfigError(key_path + ".mesh",
-                      "the mesh has seams (" + std::to_string(sewn / 2) + (sewn / 2 == 1 ? " sewn edge" : " sewn edges") +
-                          "): seamed meshes are read, checked, remeshed and fuzzed (loom check, loom remesh, "
-                          "loom fuzz --mesh seamed), but the simulation does not act on shared world nodes yet");
-  }
   const int n = static_cast<int>(mesh->num_vertices());
   for (std::size_t k = 0; k < c.preserve_vertices.size(); ++k) {
     const int id = c.preserve_vertices[k];
@@ -119,6 +111,21 @@ std::vector<int> select_handle_vertices(const core::ClothMesh& cm, const HandleS
   out.erase(std::unique(out.begin(), out.end()), out.end());
   if (out.empty()) throw ConfigError(key_path, "the handle selects no vertex (check 'region')");
   return out;
+}
+
+}  // namespace loom::experiments
+
+namespace loom::experiments {
+
+std::map<std::pair<double, double>, int> vertices_by_material_point(const core::ClothMesh& mesh) {
+  std::map<std::pair<double, double>, int> out;
+  for (auto v : mesh.mesh().vertices()) out[{mesh.u(v).x(), mesh.u(v).y()}] = static_cast<int>(v.idx());
+  return out;
+}
+
+Eigen::Vector2d material_point_of(const core::ClothMesh& mesh, int vertex) {
+  const core::Point2& u = mesh.u(core::VertexId(static_cast<core::Mesh::size_type>(vertex)));
+  return {u.x(), u.y()};
 }
 
 }  // namespace loom::experiments

@@ -78,10 +78,8 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)) {
     resync_from_mesh(c);
     cloths_[c].integrator = std::make_unique<physics::Integrator>(scene_.integrator, scene_.solver);
   }
-  for (auto& h : handles_) {
-    const core::MeshArrays& a = cloths_[h.cloth].arrays;
-    for (int v : h.mesh_vertices) h.rest_u.push_back(a.u.row(a.index.to_dense[v]).transpose());
-  }
+  for (auto& h : handles_)
+    for (int v : h.mesh_vertices) h.rest_u.push_back(material_point_of(*cloths_[h.cloth].mesh, v));
   activate_handles(0.0);  // handles with start_time 0 hold from the initial state
 }
 
@@ -116,9 +114,7 @@ void Simulation::resync_from_mesh(int c) {
 }
 
 void Simulation::remap_handles(int c) {
-  const core::MeshArrays& a = cloths_[c].arrays;
-  std::map<std::pair<double, double>, int> by_u;
-  for (int i = 0; i < a.num_vertices(); ++i) by_u[{a.u(i, 0), a.u(i, 1)}] = static_cast<int>(a.index.to_mesh[i]);
+  const std::map<std::pair<double, double>, int> by_u = vertices_by_material_point(*cloths_[c].mesh);
   for (auto& h : handles_) {
     if (h.cloth != c || h.rest_u.empty() || h.released) continue;  // rest_u is empty while constructing
     for (std::size_t k = 0; k < h.rest_u.size(); ++k) {

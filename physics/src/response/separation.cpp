@@ -197,11 +197,17 @@ Eigen::Vector2d material_point(const SeparationCloth& cloth, int f, const Vec3& 
     // outside (or degenerate): clamp into the face; a degenerate face falls back to its centroid
     double sum = 0;
     for (double& wi : w) sum += (wi = std::max(wi, 0.0));
-    if (!(sum > 0) || !std::isfinite(sum)) return centroid_u(*cloth.u, faces, f);
-    for (double& wi : w) wi /= sum;
+    if (!(sum > 0) || !std::isfinite(sum)) {
+      if (!cloth.face_u) return centroid_u(*cloth.u, faces, f);
+      w = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+    } else {
+      for (double& wi : w) wi /= sum;
+    }
   }
   Eigen::Vector2d u = Eigen::Vector2d::Zero();
-  for (int k = 0; k < 3; ++k) u += w[k] * cloth.u->row(faces(f, k)).transpose();
+  for (int k = 0; k < 3; ++k)
+    u += w[k] * (cloth.face_u ? Eigen::Vector2d((*cloth.face_u)(f, 2 * k), (*cloth.face_u)(f, 2 * k + 1))
+                              : Eigen::Vector2d(cloth.u->row(faces(f, k)).transpose()));
   return u;
 }
 

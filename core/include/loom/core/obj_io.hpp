@@ -117,6 +117,9 @@ void write_obj(const ClothMesh& mesh, std::ostream& out, double uv_scale = 1.0);
 // The same from flat arrays (x n x 3 world, u n x 2 material, faces m x 3 dense indices), e.g. a
 // physics state that has no mesh of its own any more (a run's last good state). Atomic.
 void write_obj(const MatX3& x, const MatX2& u, const MatX3i& faces, const std::string& path, double uv_scale = 1.0);
+// With seams (mesh_arrays.hpp): rows of x are world nodes and face_u (m x 6) gives each face's
+// corners' material coordinates: one `vt` per face corner (equal ones read back as one point).
+void write_obj(const MatX3& x, const MatX6& face_u, const MatX3i& faces, const std::string& path, double uv_scale = 1.0);
 
 namespace detail {
 // The Arcsim dialect of parse_obj (obj_arcsim.cpp); call parse_obj instead.

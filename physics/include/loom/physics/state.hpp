@@ -39,6 +39,11 @@ struct State {
   // h bending weights |e|² / (2 (A1 + A2)) of METHOD.md §4 (dimensionless), material space
   Eigen::VectorXd hinge_weight;
 
+  // Seams (core::MeshArrays): rows are world nodes and each face carries its corners' material
+  // coordinates (m x 6); empty without seams, where u gives them. Use corner_u.
+  core::MatX6 face_u;
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> hinge_faces;  // h x 2 (face of a, face of b)
+
   Material material;            // the cloth's material
   core::IndexMap index;         // dense <-> mesh vertex index, carried for import_arrays
   long topology_version = 0;    // incremented whenever faces/hinges change (sparsity pattern key)
@@ -47,6 +52,12 @@ struct State {
   int num_faces() const { return static_cast<int>(faces.rows()); }
   int num_hinges() const { return static_cast<int>(hinges.rows()); }
 };
+
+// The material coordinates of corner k of face f: face_u with seams, else u of the corner's row.
+inline Eigen::Vector2d corner_u(const State& s, int f, int k) {
+  if (s.face_u.rows() > 0) return Eigen::Vector2d(s.face_u(f, 2 * k), s.face_u(f, 2 * k + 1));
+  return s.u.row(s.faces(f, k)).transpose();
+}
 
 // Builds the state from exported mesh arrays and a material: copies x, x0, v, u, faces, hinges,
 // pins and the index map, then computes the rest data. Throws MeshError naming the face when a

@@ -2,7 +2,10 @@
 // From scene cloths to meshes: generated sheets or OBJ files, placed by their transform, with
 // their initial velocity; and the vertices each handle selects. CGAL-free header (the mesh is
 // only forward-declared; include loom/core/cloth_mesh.hpp in the .cpp that uses it).
+#include <Eigen/Core>
+#include <map>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "loom/experiments/scene.hpp"
@@ -36,6 +39,12 @@ void check_cloth_size(const ClothSpec& c, const std::string& key_path);
 // selection that is empty.
 std::vector<int> select_handle_vertices(const core::ClothMesh& mesh, const HandleSpec& h,
                                         const std::string& key_path);
+
+// Every mesh vertex by its material point (exact coordinates), and one vertex's material point:
+// handles follow their material points across remeshes, and with seams a world node's row in
+// the physics arrays has several (one per panel side).
+std::map<std::pair<double, double>, int> vertices_by_material_point(const core::ClothMesh& mesh);
+Eigen::Vector2d material_point_of(const core::ClothMesh& mesh, int vertex);
 
 // Sets the flags of handle vertex `vertex` (a mesh vertex index): pinned (a hard handle) and
 // preserved (kept by remeshing; every handle vertex, hard or soft, until its handle is released).

@@ -63,6 +63,9 @@ struct SeparationCloth {
   // caller pins, and whose pairs among themselves and with obstacles are not this remesh's.
   const std::vector<int>* cloth_of = nullptr;
   int own = 0;
+  // Seams (physics/state.hpp): the faces' corner material coordinates, used instead of u for
+  // the lookup's material points when given.
+  const core::MatX6* face_u = nullptr;
 };
 
 // One linear separation constraint n · Σ w_k x_k >= δ + offset, over up to 6 cloth vertices

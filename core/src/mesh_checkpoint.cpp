@@ -16,6 +16,7 @@ namespace {
 constexpr std::uint32_t kMagicNoSeams = 0x4c4d4d31;  // "LMM1": images written before seams
 constexpr std::uint32_t kMagic = 0x4c4d4d32;         // "LMM2": with each vertex's node and sewn flags
 constexpr std::uint32_t kNone = 0xffffffffu;  // a null index
+constexpr std::int32_t kMaxNode = 1 << 30;     // node ids of a readable image (a new id must not overflow)
 
 using core::put_raw;
 template <class T>
@@ -50,7 +51,9 @@ bool write_mesh_image(ClothMesh& cm, std::ostream& out) {
   const auto nv = static_cast<std::uint32_t>(m.num_vertices());
   const auto nh = static_cast<std::uint32_t>(m.num_halfedges());
   const auto nf = static_cast<std::uint32_t>(m.num_faces());
-  put(out, kMagic), put(out, nv), put(out, nh), put(out, nf);
+  bool sewn = cm.has_seams();
+  for (std::uint32_t i = 0; i < nh && !sewn; ++i) sewn = cm.seam(HalfedgeId(i));
+  put(out, sewn ? kMagic : kMagicNoSeams), put(out, nv), put(out, nh), put(out, nf);  // unchanged bytes without seams
   for (std::uint32_t i = 0; i < nv; ++i) {
     const VertexId v(i);
     const HalfedgeId h = m.halfedge(v);
@@ -75,8 +78,10 @@ bool write_mesh_image(ClothMesh& cm, std::ostream& out) {
     put(out, raw(m.halfedge(f).idx(), false));
     put_tensor(out, cm.face_sizing(f));
   }
-  for (std::uint32_t i = 0; i < nv; ++i) put(out, static_cast<std::int32_t>(cm.node(VertexId(i))));
-  for (std::uint32_t i = 0; i < nh; ++i) put(out, static_cast<std::uint8_t>(cm.seam(HalfedgeId(i))));
+  if (sewn) {
+    for (std::uint32_t i = 0; i < nv; ++i) put(out, static_cast<std::int32_t>(cm.node(VertexId(i))));
+    for (std::uint32_t i = 0; i < nh; ++i) put(out, static_cast<std::uint8_t>(cm.seam(HalfedgeId(i))));
+  }
   return compacted;
 }
 
@@ -131,7 +136,7 @@ void read_mesh_image(std::istream& in, ClothMesh& cm, const std::string& source)
   if (magic == kMagicNoSeams) return;
   for (std::uint32_t i = 0; i < nv; ++i) {
     const auto node = r.get<std::int32_t>("a vertex node");
-    if (node < -1) r.fail("vertex " + std::to_string(i) + " has node " + std::to_string(node));
+    if (node < -1 || node > kMaxNode) r.fail("vertex " + std::to_string(i) + " has node " + std::to_string(node));
     cm.set_node(VertexId(i), node);
   }
   for (std::uint32_t i = 0; i < nh; ++i) cm.set_seam(HalfedgeId(i), r.get<std::uint8_t>("a sewn flag") != 0);

@@ -101,6 +101,7 @@ void seam_violations(const TriangleSoup& soup, const std::vector<bool>& tri_ok, 
     int tri;
     int from, to;  // nodes, in the face's direction
     bool boundary;
+    int a, b;      // the material vertices, in the face's direction
   };
   std::map<std::pair<int, int>, std::vector<WorldUse>> world;
   std::vector<bool> on_boundary(n, false), sewn(n, false);
@@ -108,7 +109,7 @@ void seam_violations(const TriangleSoup& soup, const std::vector<bool>& tri_ok, 
     for (const auto& d : us) {
       const int a = d.forward ? e.first : e.second, b = d.forward ? e.second : e.first;
       const int na = soup.node[a], nb = soup.node[b];
-      world[{std::min(na, nb), std::max(na, nb)}].push_back({d.tri, na, nb, us.size() == 1});
+      world[{std::min(na, nb), std::max(na, nb)}].push_back({d.tri, na, nb, us.size() == 1, a, b});
       if (us.size() == 1) on_boundary[a] = on_boundary[b] = true;
     }
   for (const auto& [w, us] : world) {
@@ -118,6 +119,14 @@ void seam_violations(const TriangleSoup& soup, const std::vector<bool>& tri_ok, 
       continue;
     }
     if (us.size() != 2 || !us[0].boundary || !us[1].boundary) continue;
+    if (us[0].a == us[1].a || us[0].a == us[1].b || us[0].b == us[1].b || us[0].b == us[1].a) {
+      // both sides of the seam through one material vertex: a dart, or a panel sewn to itself
+      // up to a point; every node of a seam needs one material vertex per side
+      out.push_back({"seam_vertex", where,
+                     face_where(soup, us[0].tri) + " and " + face_where(soup, us[1].tri) +
+                         " are sewn through one material vertex (a dart): give each side of the seam its own vt there"});
+      continue;
+    }
     if (us[0].from == us[1].from)  // (its vertices still count as sewn: one violation, not three)
       out.push_back({"seam_orientation", where,
                      face_where(soup, us[0].tri) + " and " + face_where(soup, us[1].tri) +

@@ -115,7 +115,7 @@ Eigen::VectorXd hinge_bending_stiffness(const State& s) {
     if (s.face_u.rows() > 0) {  // seams: each face's own corners (physics/state.hpp)
       const int f1 = s.hinge_faces(i, 0), f2 = s.hinge_faces(i, 1);
       du = Eigen::Vector2d::Zero();
-      for (int c = 0; c < 3; ++c)
+      for (int c = 0; c < 3; ++c)  // (build_state checked that the hinge is an edge of f1)
         if (s.faces(f1, c) == t[0]) du = corner_u(s, f1, (c + 1) % 3) - corner_u(s, f1, c);
       a1 = s.rest_area[f1], a2 = s.rest_area[f2];
     } else {

@@ -66,8 +66,14 @@ void rebuild_rest_data(State& s, bool rest_angles_from_world) {
       if (f1 < 0 || f1 >= m || f2 < 0 || f2 >= m)
         throw MeshError("physics state: hinge " + std::to_string(i) + " names a face out of range");
       Eigen::Vector2d e = Eigen::Vector2d::Zero();
+      bool found = false;
       for (int k = 0; k < 3; ++k)  // the corner of f1 at hv[0] to the one at hv[1]
-        if (s.faces(f1, k) == hv[0]) e = corner_u(s, f1, (k + 1) % 3) - corner_u(s, f1, k);
+        if (s.faces(f1, k) == hv[0] && s.faces(f1, (k + 1) % 3) == hv[1]) {
+          e = corner_u(s, f1, (k + 1) % 3) - corner_u(s, f1, k);
+          found = true;
+        }
+      if (!found)
+        throw MeshError("physics state: hinge " + std::to_string(i) + " is not an edge of its face " + std::to_string(f1));
       s.hinge_weight[i] = e.squaredNorm() / (2.0 * (s.rest_area[f1] + s.rest_area[f2]));
     } else {
       Eigen::Vector2d e = s.u.row(hv[1]) - s.u.row(hv[0]);

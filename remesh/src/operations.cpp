@@ -459,6 +459,10 @@ VertexId MeshOperations::collapse_one(HalfedgeId h) {
     if (mass > 0) {
       Eigen::Vector3d dv = (momentum_before - momentum_after) / mass;
       for (VertexId w : ring) mesh_.velocity(w) = mesh_.velocity(w) + Vector3(dv.x(), dv.y(), dv.z());
+      // A world node has one velocity: the other sides of the ring's seam vertices follow.
+      for (VertexId w : ring)
+        if (mesh_.node(w) >= 0)
+          for (VertexId o : mesh_.node_vertices(mesh_.node(w))) mesh_.velocity(o) = mesh_.velocity(w);
     }
   }
   return r;

@@ -35,7 +35,9 @@ void expect_identical(const ClothMesh& a, const ClothMesh& b) {
     EXPECT_EQ(a.preserved(v), b.preserved(v));
     EXPECT_TRUE(a.sizing(v) == b.sizing(v));
     EXPECT_EQ(a.node(v), b.node(v)) << "vertex " << i;
-    if (a.node(v) >= 0) EXPECT_EQ(a.node_vertices(a.node(v)).size(), b.node_vertices(b.node(v)).size());
+    if (a.node(v) >= 0) {
+      EXPECT_EQ(a.node_vertices(a.node(v)).size(), b.node_vertices(b.node(v)).size());
+    }
   }
   for (std::size_t i = 0; i < ma.num_halfedges(); ++i) {
     const HalfedgeId h(static_cast<std::uint32_t>(i));
@@ -87,6 +89,8 @@ TEST(MeshImage, RoundTripsBitForBit) {
   std::stringstream first;
   write_mesh_image(m, first);
   EXPECT_EQ(first.str(), again.str());
+  // Without seams the image is the format before seams (LMM1), byte for byte.
+  EXPECT_EQ(first.str().substr(0, 4), std::string("1MML"));
 }
 
 TEST(MeshImage, CompactsRemovedElementsFirst) {

@@ -122,6 +122,11 @@ TEST(Seams, BrokenSeamsInAFileAreNamed) {
       "f 1/1 2/2 5/5\nf 2/2 3/3 5/5\nf 3/3 4/4 5/5\nf 4/4 1/1 5/5\nf 5/6 6/7 7/8\n");
   EXPECT_TRUE(has_kind(validate_soup(interior), "seam_vertex")) << format_violations(validate_soup(interior));
   EXPECT_THROW(build_cloth_mesh(interior), loom::MeshError);
+  // A dart: one panel sewn to itself along two edges that meet at a vertex with one vt.
+  const TriangleSoup dart = parse("v 0 0 1\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 2/4\n");
+  const auto dv = validate_soup(dart);
+  ASSERT_TRUE(has_kind(dv, "seam_vertex")) << format_violations(dv);
+  EXPECT_NE(format_violations(dv).find("a dart"), std::string::npos) << format_violations(dv);
 }
 
 TEST(Seams, BrokenSeamsInMemoryAreNamed) {
@@ -171,5 +176,7 @@ TEST(Seams, CopiesAndGarbageCollectionKeepTheNodeIndex) {
   const InvariantReport r = check_invariants(copy);
   EXPECT_TRUE(r.ok()) << format_violations(r.violations);
   for (VertexId v : copy.mesh().vertices())
-    if (copy.node(v) >= 0) EXPECT_EQ(copy.node_vertices(copy.node(v)).size(), 2u);
+    if (copy.node(v) >= 0) {
+      EXPECT_EQ(copy.node_vertices(copy.node(v)).size(), 2u);
+    }
 }

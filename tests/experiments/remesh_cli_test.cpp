@@ -121,8 +121,11 @@ TEST(RemeshCli, FuzzCleanRunExitsZeroAndKeepsTopology) {
     auto j = parse_json(r.out);
     EXPECT_TRUE(j["ok"].get<bool>());
     // Only the seamed tube has sewn edges to split (in pairs).
-    if (std::string(mesh) == "seamed") EXPECT_GT(j["seam_splits"].get<long>(), 0);
-    else EXPECT_EQ(j["seam_splits"].get<long>(), 0) << mesh;
+    if (std::string(mesh) == "seamed") {
+      EXPECT_GT(j["seam_splits"].get<long>(), 0);
+    } else {
+      EXPECT_EQ(j["seam_splits"].get<long>(), 0) << mesh;
+    }
     EXPECT_EQ(j["euler_characteristic"][0], j["euler_characteristic"][1]);
     EXPECT_EQ(j["boundary_loops"][0], j["boundary_loops"][1]);
     EXPECT_NEAR(j["material_area"][0].get<double>(), j["material_area"][1].get<double>(), 1e-12);

@@ -93,7 +93,9 @@ TEST(SeamOps, SeamVerticesLeaveOnlyAlongTheSeamNeverMoveAndSeamsNeverFlip) {
   const VertexId s = mesh.source(h);
   // every collapse that would take s into its panel (off the seam)
   for (HalfedgeId g : CGAL::halfedges_around_source(s, mesh))
-    if (!mesh.is_border(mesh.edge(g))) EXPECT_EQ(ops.collapse(g).status, OpStatus::Seam) << "halfedge " << g.idx();
+    if (!mesh.is_border(mesh.edge(g))) {
+      EXPECT_EQ(ops.collapse(g).status, OpStatus::Seam) << "halfedge " << g.idx();
+    }
   EXPECT_EQ(ops.relocate(s, Eigen::Vector2d(m.u(s).x(), m.u(s).y() + 1e-3)), OpStatus::Seam);
   EXPECT_EQ(ops.flip(mesh.edge(h)), OpStatus::BoundaryEdge);
   EXPECT_STREQ(to_string(OpStatus::Seam), "seam");
@@ -225,5 +227,7 @@ TEST(SeamOps, TheSizingFieldIsContinuousAcrossASeamInEachPanelsFrame) {
   }
   // Off the seam B keeps its own (zero) field.
   for (VertexId v : m.mesh().vertices())
-    if (m.node(v) < 0 && m.u(v).x() > 5) EXPECT_EQ(m.sizing(v), core::SizingTensor::Zero());
+    if (m.node(v) < 0 && m.u(v).x() > 5) {
+      EXPECT_EQ(m.sizing(v), core::SizingTensor::Zero());
+    }
 }

@@ -112,6 +112,7 @@ FrameGeometry load_frame(const RunIndex& index, int frame) {
     if (g.cloth.tri_line.size() == static_cast<std::size_t>(g.cloth.tris.size() - more.tris.size()))
       g.cloth.tri_line.resize(g.cloth.tris.size(), 0);
     if (g.cloth.x_line.size() == static_cast<std::size_t>(o)) g.cloth.x_line.resize(g.cloth.x.size(), 0);
+    g.cloth.node.clear();  // drawn, not sewn: the cloths' world nodes do not carry over
   }
   // Obstacles need no material coordinates: accept any shape when deriving the unused u.
   core::ObjReadOptions obstacle_opt;

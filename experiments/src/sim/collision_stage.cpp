@@ -87,6 +87,7 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
     pairs.insert(pairs.end(), self.begin(), self.end());
     self_pairs = static_cast<int>(self.size());
   }
+  add_seconds(extra, "proximity_self", seconds_since(t0));
   t0 = Clock::now();
   int between_pairs = 0;
   for (int o = 0; o < sim.num_cloths(); ++o) {
@@ -105,7 +106,6 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
   in.forces.repulsion_stiffness = params_.repulsion_stiffness;
   in.forces.repulsion_thickness = params_.repulsion_thickness;
   in.forces.friction_min_slip_speed = params_.friction_min_slip_speed;
-  add_seconds(extra, "proximity_self", seconds_since(t0));
   extra["proximity_pairs"] = extra.value("proximity_pairs", 0) + obstacle_pairs + self_pairs + between_pairs;
   extra["proximity_pairs_obstacle"] = extra.value("proximity_pairs_obstacle", 0) + obstacle_pairs;
   extra["proximity_pairs_self"] = extra.value("proximity_pairs_self", 0) + self_pairs;

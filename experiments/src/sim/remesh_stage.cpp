@@ -220,7 +220,13 @@ long RemeshStage::separate_from_obstacles(core::ClothMesh& mesh,
   const double reach = scene_.collision.repulsion_thickness;
   long moved = 0;
   for (core::VertexId v : mesh.mesh().vertices()) {
-    if (mesh.pinned(v)) continue;
+    // A seam's world node moves as one: from its first vertex, unless any of its vertices is pinned.
+    const int node = mesh.node(v);
+    if (node >= 0 && mesh.node_vertices(node).front() != v) continue;
+    bool pinned = mesh.pinned(v);
+    if (node >= 0)
+      for (core::VertexId w : mesh.node_vertices(node)) pinned |= mesh.pinned(w);
+    if (pinned) continue;
     const core::Point3& p = mesh.x(v);
     Eigen::Vector3d x(p.x(), p.y(), p.z());
     bool changed = false;
@@ -235,6 +241,8 @@ long RemeshStage::separate_from_obstacles(core::ClothMesh& mesh,
     if (!changed) continue;
     mesh.x(v) = core::Point3(x.x(), x.y(), x.z());
     mesh.x0(v) = mesh.x(v);
+    if (node >= 0)
+      for (core::VertexId w : mesh.node_vertices(node)) mesh.x(w) = mesh.x(v), mesh.x0(w) = mesh.x0(v);
     ++moved;
   }
   return moved;

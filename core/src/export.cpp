@@ -10,6 +10,29 @@ namespace loom::core {
 
 namespace {
 
+// Sizes the per-row arrays for n rows (boundary and pinned cleared).
+void resize_rows(MeshArrays& a, int n) {
+  a.x.resize(n, 3);
+  a.x0.resize(n, 3);
+  a.v.resize(n, 3);
+  a.u.resize(n, 2);
+  a.boundary.assign(n, 0);
+  a.pinned.assign(n, 0);
+  a.index.to_mesh.resize(n);
+}
+
+// Row i takes vertex v's x, x0, velocity and u, and names v in the index.
+void put_row(MeshArrays& a, int i, const ClothMesh& cm, VertexId v) {
+  a.index.to_mesh[i] = static_cast<std::uint32_t>(v.idx());
+  const Point3& p = cm.x(v);
+  const Point3& p0 = cm.x0(v);
+  const Vector3& vel = cm.velocity(v);
+  a.x.row(i) << p.x(), p.y(), p.z();
+  a.x0.row(i) << p0.x(), p0.y(), p0.z();
+  a.v.row(i) << vel.x(), vel.y(), vel.z();
+  a.u.row(i) << cm.u(v).x(), cm.u(v).y();
+}
+
 // Rows over world nodes (mesh_arrays.hpp): the vertices of a node share the row of the first.
 MeshArrays export_nodes(const ClothMesh& cm) {
   const Mesh& m = cm.mesh();
@@ -34,24 +57,8 @@ MeshArrays export_nodes(const ClothMesh& cm) {
     first.push_back(v);
   }
   const int n = static_cast<int>(first.size());
-  a.x.resize(n, 3);
-  a.x0.resize(n, 3);
-  a.v.resize(n, 3);
-  a.u.resize(n, 2);
-  a.boundary.assign(n, 0);
-  a.pinned.assign(n, 0);
-  a.index.to_mesh.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const VertexId v = first[i];
-    a.index.to_mesh[i] = static_cast<std::uint32_t>(v.idx());
-    const Point3& p = cm.x(v);
-    const Point3& p0 = cm.x0(v);
-    const Vector3& vel = cm.velocity(v);
-    a.x.row(i) << p.x(), p.y(), p.z();
-    a.x0.row(i) << p0.x(), p0.y(), p0.z();
-    a.v.row(i) << vel.x(), vel.y(), vel.z();
-    a.u.row(i) << cm.u(v).x(), cm.u(v).y();
-  }
+  resize_rows(a, n);
+  for (int i = 0; i < n; ++i) put_row(a, i, cm, first[i]);
   for (VertexId v : m.vertices()) {  // a node is pinned when any of its vertices is
     const int i = a.index.to_dense[v.idx()];
     if (cm.pinned(v)) a.pinned[i] = 1;
@@ -102,25 +109,12 @@ MeshArrays export_arrays(const ClothMesh& cm) {
   const Mesh& m = cm.mesh();
   MeshArrays a;
   const int n = static_cast<int>(m.number_of_vertices());
-  a.x.resize(n, 3);
-  a.x0.resize(n, 3);
-  a.v.resize(n, 3);
-  a.u.resize(n, 2);
-  a.boundary.assign(n, 0);
-  a.pinned.assign(n, 0);
-  a.index.to_mesh.resize(n);
+  resize_rows(a, n);
   a.index.to_dense.assign(m.num_vertices(), -1);  // num_vertices counts removed ones too
   int i = 0;
   for (VertexId v : m.vertices()) {
-    a.index.to_mesh[i] = static_cast<std::uint32_t>(v.idx());
     a.index.to_dense[v.idx()] = i;
-    const Point3& p = cm.x(v);
-    const Point3& p0 = cm.x0(v);
-    const Vector3& vel = cm.velocity(v);
-    a.x.row(i) << p.x(), p.y(), p.z();
-    a.x0.row(i) << p0.x(), p0.y(), p0.z();
-    a.v.row(i) << vel.x(), vel.y(), vel.z();
-    a.u.row(i) << cm.u(v).x(), cm.u(v).y();
+    put_row(a, i, cm, v);
     a.boundary[i] = m.is_border(v, true) ? 1 : 0;
     a.pinned[i] = cm.pinned(v) ? 1 : 0;
     ++i;

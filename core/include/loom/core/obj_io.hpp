@@ -97,9 +97,12 @@ struct ObjExtras {
 };
 
 // Parses an OBJ stream into a soup. Throws loom::ParseError (file:line) for malformed lines,
-// indices out of range, non-finite numbers, non-triangle faces, seams (a vertex with two
-// different vt), a mix of faces with and without vt, an empty file. With the Arcsim dialect the
-// rules of ObjDialect apply instead. `extras`, when given, is overwritten (see ObjExtras).
+// indices out of range, non-finite numbers, non-triangle faces, a mix of faces with and without
+// vt, an empty file. Seams (Loom dialect): a `v` used with vt of k different coordinates is k
+// soup vertices of one world node; the first keeps the `v` index, the others follow all `v` in
+// the order of their smallest vt index, and `soup.node` names each vertex's `v` (empty when no
+// `v` has two material points). With the Arcsim dialect the rules of ObjDialect apply instead
+// (it still rejects seams). `extras`, when given, is overwritten (see ObjExtras).
 TriangleSoup parse_obj(std::istream& in, const std::string& name, const ObjReadOptions& opt = {},
                        ObjExtras* extras = nullptr);
 TriangleSoup read_obj_soup(const std::string& path, const ObjReadOptions& opt = {},

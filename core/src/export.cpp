@@ -1,6 +1,7 @@
 #include "loom/core/export.hpp"
 
 #include <array>
+#include <map>
 #include <vector>
 
 #include "loom/core/cloth_mesh.hpp"
@@ -38,23 +39,19 @@ MeshArrays export_nodes(const ClothMesh& cm) {
   const Mesh& m = cm.mesh();
   MeshArrays a;
   a.index.to_dense.assign(m.num_vertices(), -1);
+  // Rows in the order nodes first appear; a node's row takes its first vertex's values.
   std::vector<VertexId> first;
+  std::map<int, int> row_of_node;
   for (VertexId v : m.vertices()) {
-    if (a.index.to_dense[v.idx()] >= 0) continue;  // a node's first vertex, given its row earlier
     const int node = cm.node(v);
-    const VertexId f = node >= 0 ? cm.node_vertices(node).front() : v;
-    if (f != v && a.index.to_dense[f.idx()] >= 0) {
-      a.index.to_dense[v.idx()] = a.index.to_dense[f.idx()];
-      continue;
-    }
-    if (f != v) {  // the node's first vertex comes later in vertex order: give it the row now
-      a.index.to_dense[f.idx()] = static_cast<int>(first.size());
+    if (node < 0) {
       a.index.to_dense[v.idx()] = static_cast<int>(first.size());
-      first.push_back(f);
+      first.push_back(v);
       continue;
     }
-    a.index.to_dense[v.idx()] = static_cast<int>(first.size());
-    first.push_back(v);
+    const auto [it, added] = row_of_node.emplace(node, static_cast<int>(first.size()));
+    if (added) first.push_back(cm.node_vertices(node).front());
+    a.index.to_dense[v.idx()] = it->second;
   }
   const int n = static_cast<int>(first.size());
   resize_rows(a, n);

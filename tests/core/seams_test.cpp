@@ -4,6 +4,7 @@
 // violations of validate_soup, and broken seams in memory named violations of check_invariants.
 #include <gtest/gtest.h>
 
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/iterator.h>
 
 #include <cmath>
@@ -169,14 +170,38 @@ TEST(Seams, BrokenSeamsInMemoryAreNamed) {
 TEST(Seams, CopiesAndGarbageCollectionKeepTheNodeIndex) {
   ClothMesh m = build_cloth_mesh(parse(tube_obj(3)));
   ClothMesh copy = m;
-  EXPECT_TRUE(check_invariants(copy).ok());
-  // Remove an interior face's worth of nothing: collect_garbage renumbers (here a no-op on a
-  // clean mesh) and rebuilds the index from the vertices' nodes.
+  EXPECT_TRUE(check_invariants(copy).ok()) << "a copy keeps the index";
+  // Remove the faces around a rim vertex of the first panel (not on a seam): CGAL removes the
+  // vertex, and collect_garbage renumbers every later vertex, those of the second panel's
+  // seams among them; the node index must follow.
+  Mesh& mesh = copy.mesh();
+  VertexId rim;
+  for (VertexId v : mesh.vertices())
+    if (copy.node(v) < 0 && mesh.is_border(v, false) && rim == VertexId()) rim = v;
+  ASSERT_NE(rim, VertexId());
+  std::vector<HalfedgeId> faces;
+  for (HalfedgeId h : CGAL::halfedges_around_target(rim, mesh))
+    if (!mesh.is_border(h)) faces.push_back(h);
+  for (HalfedgeId h : faces) CGAL::Euler::remove_face(h, mesh);
+  ASSERT_TRUE(mesh.is_removed(rim));
+  for (VertexId v : mesh.vertices())  // Surface_mesh's convention, which remove_face does not keep
+    for (HalfedgeId h : CGAL::halfedges_around_target(v, mesh))
+      if (mesh.is_border(h)) mesh.set_halfedge(v, h);
+  const int seam_vertices_before = [&] {
+    int n = 0;
+    for (VertexId v : mesh.vertices()) n += copy.node(v) >= 0;
+    return n;
+  }();
   copy.collect_garbage();
+  ASSERT_FALSE(mesh.has_garbage());
   const InvariantReport r = check_invariants(copy);
   EXPECT_TRUE(r.ok()) << format_violations(r.violations);
+  int seam_vertices = 0;
   for (VertexId v : copy.mesh().vertices())
     if (copy.node(v) >= 0) {
+      ++seam_vertices;
       EXPECT_EQ(copy.node_vertices(copy.node(v)).size(), 2u);
+      for (VertexId w : copy.node_vertices(copy.node(v))) EXPECT_EQ(copy.node(w), copy.node(v)) << "a renumbered index";
     }
+  EXPECT_EQ(seam_vertices, seam_vertices_before);
 }

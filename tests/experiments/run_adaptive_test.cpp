@@ -19,12 +19,6 @@
 using loom::core::json;
 
 namespace {
-std::vector<json> telemetry(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
-  return out;
-}
 // World position by material coordinate (vt) of an OBJ frame.
 std::map<std::pair<double, double>, Eigen::Vector3d> by_material_point(const std::string& path) {
   std::ifstream in(path);
@@ -65,7 +59,7 @@ TEST(RunAdaptive, MovingObstacleRemeshedEveryFrameWithoutPenetration) {
   const std::string scene = loom::test::write_text(dir, "push.json", loom::test::push_scene(0.02));
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto tel = telemetry(dir + "/out");
+  const auto tel = loom::test::read_telemetry(dir + "/out");
   ASSERT_EQ(tel.size(), 9u);
   long splits = 0, collapses = 0, obstacle_pairs = 0;
   for (const auto& t : tel) {
@@ -116,7 +110,7 @@ TEST(RunAdaptive, HandleEndTimeReleasesItsVertices) {
       EXPECT_LT(x.z(), start.at({0.5, 0.5}).z() - 0.05) << "u (" << u.first << ", " << u.second << ") still held";
     }
   EXPECT_GT(near_corner, 0);
-  for (const auto& t : telemetry(dir + "/out")) EXPECT_TRUE(t.value("invariants_ok", false)) << t.dump();
+  for (const auto& t : loom::test::read_telemetry(dir + "/out")) EXPECT_TRUE(t.value("invariants_ok", false)) << t.dump();
 }
 
 TEST(RunAdaptive, RunsAreReproducible) {
@@ -141,7 +135,7 @@ TEST(RunAdaptive, RunsAreReproducible) {
     sa << a.rdbuf(), sb << b.rdbuf();
     EXPECT_EQ(sa.str(), sb.str()) << "frame " << f;
   }
-  auto ta = telemetry(dir + "/a"), tb = telemetry(dir + "/b");
+  auto ta = loom::test::read_telemetry(dir + "/a"), tb = loom::test::read_telemetry(dir + "/b");
   ASSERT_EQ(ta.size(), tb.size());
   for (std::size_t i = 0; i < ta.size(); ++i) {
     for (auto* t : {&ta[i], &tb[i]}) t->erase("wall_s"), t->erase("phases"), t->erase("collision_seconds"), t->erase("improve_s");

@@ -14,12 +14,6 @@ namespace fs = std::filesystem;
 using loom::core::json;
 
 namespace {
-std::vector<json> telemetry(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
-  return out;
-}
 std::string scene_path(const std::string& name) { return loom::test::source_dir() + "/experiments/scenes/" + name; }
 }  // namespace
 
@@ -39,7 +33,7 @@ TEST(RunCli, WritesConfigFramesAndTelemetry) {
     EXPECT_EQ(loom::test::obj_vertices(dir + name).size(), 441u) << name;
   }
   EXPECT_FALSE(fs::exists(dir + "/frames/00004.obj"));
-  const auto tel = telemetry(dir);
+  const auto tel = loom::test::read_telemetry(dir);
   ASSERT_EQ(tel.size(), 4u);
   for (std::size_t f = 0; f < tel.size(); ++f) {
     for (const char* key : {"frame", "time", "vertices", "faces", "wall_s", "phases", "kinetic_energy",

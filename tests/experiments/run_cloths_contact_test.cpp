@@ -21,40 +21,11 @@ using loom::core::json;
 
 namespace {
 
-std::vector<json> telemetry(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
-  return out;
-}
-
-std::vector<Eigen::Vector3d> positions(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<Eigen::Vector3d> v;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ss(line);
-    std::string tag;
-    ss >> tag;
-    if (tag != "v") continue;
-    Eigen::Vector3d p;
-    ss >> p.x() >> p.y() >> p.z();
-    v.push_back(p);
-  }
-  return v;
-}
-
 std::string frame(const std::string& dir, int f, int cloth) {
   char name[48];
   if (cloth == 0) std::snprintf(name, sizeof name, "/frames/%05d.obj", f);
   else std::snprintf(name, sizeof name, "/frames/%05d_cloth%d.obj", f, cloth);
   return dir + name;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // Mean height of a cloth's vertices within r of the vertical axis (NaN when there are none).
@@ -85,7 +56,7 @@ std::string throw_scene(bool self_collisions) {
 }
 
 void expect_contact_held(const std::string& out, const std::string& what) {
-  const auto tel = telemetry(out);
+  const auto tel = loom::test::read_telemetry(out);
   ASSERT_EQ(tel.size(), 11u) << what;
   long between_impacts = 0, between_pairs = 0;
   for (const auto& t : tel) {
@@ -95,8 +66,8 @@ void expect_contact_held(const std::string& out, const std::string& what) {
     EXPECT_EQ(t.value("penetrations_between_cloths", -1), 0) << what << ", frame " << f;
     between_impacts += t.value("impacts_between_cloths", 0L);
     between_pairs += t.value("proximity_pairs_between_cloths", 0L);
-    const double held = central_height(positions(frame(out, f, 0)), 0.1);
-    const double thrown = central_height(positions(frame(out, f, 1)), 0.1);
+    const double held = central_height(loom::test::obj_vertices(frame(out, f, 0)), 0.1);
+    const double thrown = central_height(loom::test::obj_vertices(frame(out, f, 1)), 0.1);
     EXPECT_GT(thrown, held) << what << ", frame " << f << ": the thrown sheet went through";
   }
   EXPECT_GT(between_impacts, 0) << what << ": the impact zones between the cloths did the work";
@@ -115,7 +86,7 @@ TEST(RunClothsContact, ThrownSheetStopsOnAnotherCloth) {
   expect_contact_held(dir + "/a", "self collisions on");
   for (int f = 0; f <= 10; ++f)
     for (int c = 0; c < 2; ++c)
-      EXPECT_EQ(slurp(frame(dir + "/a", f, c)), slurp(frame(dir + "/b", f, c))) << "frame " << f << ", cloth " << c;
+      EXPECT_EQ(loom::test::read_file(frame(dir + "/a", f, c)), loom::test::read_file(frame(dir + "/b", f, c))) << "frame " << f << ", cloth " << c;
 }
 
 TEST(RunClothsContact, ContactBetweenClothsHoldsWithoutSelfCollisions) {
@@ -124,7 +95,7 @@ TEST(RunClothsContact, ContactBetweenClothsHoldsWithoutSelfCollisions) {
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   expect_contact_held(dir + "/out", "self collisions off");
-  for (const auto& t : telemetry(dir + "/out")) {
+  for (const auto& t : loom::test::read_telemetry(dir + "/out")) {
     EXPECT_EQ(t.value("impacts_self", 0), t.value("impacts_between_cloths", 0)) << "only pairs between cloths";
     EXPECT_EQ(t.value("proximity_pairs_self", 0), 0);
   }

@@ -19,24 +19,10 @@ using loom::core::json;
 
 namespace {
 
-std::vector<json> telemetry(const std::string& dir) {
-  std::vector<json> out;
-  std::ifstream in(dir + "/telemetry.jsonl");
-  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
-  return out;
-}
-
 std::string frame(const std::string& dir, int f) {
   char name[32];
   std::snprintf(name, sizeof name, "/frames/%05d.obj", f);
   return dir + name;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 std::string skirt_scene() {
@@ -56,7 +42,7 @@ TEST(RunSeams, TheSkirtStaysSewnAndCollisionFree) {
   const std::string scene = loom::test::write_text(dir, "skirt.json", skirt_scene());
   const auto r = loom::test::run_loom("run " + scene + " --out " + dir + "/out --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto tel = telemetry(dir + "/out");
+  const auto tel = loom::test::read_telemetry(dir + "/out");
   ASSERT_EQ(tel.size(), 7u);
   long sewn_first = -1, sewn_last = -1;
   for (const auto& t : tel) {
@@ -87,7 +73,7 @@ TEST(RunSeams, AResumedRunEndsBitForBitLikeAStraightOne) {
   const auto resumed = loom::test::run_loom("run " + scene + " --out " + dir + "/parts --quiet --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.out;
   for (int f = 0; f <= 6; ++f)
-    EXPECT_EQ(slurp(frame(dir + "/straight", f)), slurp(frame(dir + "/parts", f))) << "frame " << f;
+    EXPECT_EQ(loom::test::read_file(frame(dir + "/straight", f)), loom::test::read_file(frame(dir + "/parts", f))) << "frame " << f;
 }
 
 // The shipped shirt (sewn at the sides and the shoulders, open armholes and neck) on its box
@@ -97,7 +83,7 @@ TEST(RunSeams, TheShirtHangsOnItsTorsoSewn) {
   const auto r = loom::test::run_loom("run " + loom::test::source_dir() + "/experiments/scenes/shirt.json --out " + dir +
                                       "/out --quiet --frames 3");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const auto& t : telemetry(dir + "/out")) {
+  for (const auto& t : loom::test::read_telemetry(dir + "/out")) {
     EXPECT_TRUE(t.value("invariants_ok", false)) << t.dump();
     EXPECT_EQ(t.value("penetrations", -1), 0);
   }

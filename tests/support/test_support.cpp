@@ -41,6 +41,13 @@ std::vector<std::string> telemetry_untimed(const std::string& run_dir) {
   return out;
 }
 
+std::vector<nlohmann::json> read_telemetry(const std::string& run_dir) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(run_dir + "/telemetry.jsonl");
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path) {
   std::vector<Eigen::Vector3d> out;
   std::ifstream in(path);

@@ -2,6 +2,7 @@
 // Helpers for Loom's tests: the loom program, temporary folders, the source tree, seeds and
 // seeded random draws.
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -30,6 +31,8 @@ int count_lines(const std::string& path);
 // A run's telemetry.jsonl, one JSON text per frame without the timings that differ between any
 // two runs (wall_s, phases, collision_seconds): runs that must agree bit for bit compare equal.
 std::vector<std::string> telemetry_untimed(const std::string& run_dir);
+// A run's telemetry.jsonl, one JSON object per frame, as written.
+std::vector<nlohmann::json> read_telemetry(const std::string& run_dir);
 // The world positions of an OBJ file's `v` lines, in order.
 std::vector<Eigen::Vector3d> obj_vertices(const std::string& path);
 // Seed for randomized tests: LOOM_SEED from the environment, else `fallback`. Tests print it.

@@ -8,6 +8,8 @@
 #include <numeric>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "loom/core/errors.hpp"
 #include "loom/core/parallel.hpp"
 
@@ -180,12 +182,81 @@ void SweptMesh::update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, dou
     face_boxes_[f].expand(vertex_boxes_[faces_(f, 1)]);
     face_boxes_[f].expand(vertex_boxes_[faces_(f, 2)]);
   }
+  refit_trees();
+}
+
+void SweptMesh::refit_trees() {
   if (!built_) {
     vertex_bvh_.build(vertex_boxes_), edge_bvh_.build(edge_boxes_), face_bvh_.build(face_boxes_);
     built_ = true;
   } else {
     vertex_bvh_.refit(vertex_boxes_), edge_bvh_.refit(edge_boxes_), face_bvh_.refit(face_boxes_);
   }
+}
+
+namespace {
+
+// update_interior_proximity's rounding margin, relative to the distance plus the primitive's
+// size and coordinates. The closest points are computed in doubles, so a kept pair's joining
+// vector is perpendicular to the primitives only to within a few ulps of those magnitudes (the
+// edge-edge parameter's error along nearly parallel edges moves the points along the edges,
+// where the joining vector stays perpendicular to first order); 1e-6 is ten orders above that.
+constexpr double kInteriorBoxMargin = 1e-6;
+// Faces with |(b - a) x (c - a)| below this times their longest squared edge length take the
+// full growth: their normal and closest-point weights are too ill-conditioned to bound.
+constexpr double kInteriorBoxFlatFace = 1e-4;
+
+// The box of points lo..hi grown by pad[c] along axis c, rounded outwards.
+Aabb grown(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& pad) {
+  Aabb b;
+  for (int c = 0; c < 3; ++c)
+    b.lo[c] = std::nextafter(lo[c] - pad[c], -HUGE_VAL), b.hi[c] = std::nextafter(hi[c] + pad[c], HUGE_VAL);
+  return b;
+}
+
+}  // namespace
+
+void SweptMesh::update_interior_proximity(const Eigen::MatrixXd& x, double distance) {
+  if (x.rows() != vertex_count_ || x.cols() != 3)
+    throw Error("swept mesh: positions must be " + std::to_string(vertex_count_) + " x 3");
+  if (!(distance > 0) || !std::isfinite(distance)) throw Error("swept mesh: proximity distance must be positive and finite");
+  const double d = distance;
+  vertex_boxes_.resize(vertex_count_);
+  for (int v = 0; v < vertex_count_; ++v) {
+    if (!x.row(v).allFinite()) throw Error("swept mesh: vertex " + std::to_string(v) + " is not finite");
+    vertex_boxes_[v].lo = vertex_boxes_[v].hi = x.row(v).transpose();
+  }
+  edge_boxes_.resize(edges_.size());
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    const Eigen::Vector3d a = x.row(edges_[e][0]).transpose(), b = x.row(edges_[e][1]).transpose();
+    const Eigen::Vector3d u = b - a;
+    const double length = u.norm();
+    Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.5 * d);
+    if (length > 0) {
+      const double margin = kInteriorBoxMargin * (d + length + std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+      for (int c = 0; c < 3; ++c) {
+        const double uc = u[c] / length;
+        pad[c] = std::min(pad[c], 0.5 * d * std::sqrt(std::max(0.0, 1 - uc * uc)) + margin);
+      }
+    }
+    edge_boxes_[e] = grown(a.cwiseMin(b), a.cwiseMax(b), pad);
+  }
+  face_boxes_.resize(faces_.rows());
+  for (int f = 0; f < faces_.rows(); ++f) {
+    const Eigen::Vector3d a = x.row(faces_(f, 0)).transpose(), b = x.row(faces_(f, 1)).transpose(),
+                          c = x.row(faces_(f, 2)).transpose();
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    const double area2 = n.norm();
+    Eigen::Vector3d pad = Eigen::Vector3d::Constant(d);
+    if (area2 > kInteriorBoxFlatFace * longest2) {
+      const double coordinates = std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff()});
+      const double margin = kInteriorBoxMargin * (d + std::sqrt(longest2) + coordinates);
+      for (int k = 0; k < 3; ++k) pad[k] = std::min(d, d * std::fabs(n[k]) / area2 + margin);
+    }
+    face_boxes_[f] = grown(a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c), pad);
+  }
+  refit_trees();
 }
 
 namespace {

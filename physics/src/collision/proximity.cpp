@@ -127,7 +127,12 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
 std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
                                           bool interior_only) {
   check_distance(distance);
-  mesh.update(x, x, 0.5 * distance);  // boxes of primitives closer than `distance` overlap
+  // Boxes of primitives closer than `distance` overlap; interior pairs need only the tighter
+  // boxes of update_interior_proximity.
+  if (interior_only)
+    mesh.update_interior_proximity(x, distance);
+  else
+    mesh.update(x, x, 0.5 * distance);
   // The narrow phase's own test, applied during the traversal: vf_pairs and ee_pairs below then
   // see only the pairs they keep, in the same order, so the result is that of the unfiltered
   // candidates (their proximity is recomputed for the few kept).
@@ -149,8 +154,13 @@ std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd
 ProximityBetween proximity(SweptMesh& a, const Eigen::MatrixXd& xa, SweptMesh& b, const Eigen::MatrixXd& xb,
                            double distance, bool interior_only) {
   check_distance(distance);
-  a.update(xa, xa, 0.5 * distance);
-  b.update(xb, xb, 0.5 * distance);
+  if (interior_only) {
+    a.update_interior_proximity(xa, distance);
+    b.update_interior_proximity(xb, distance);
+  } else {
+    a.update(xa, xa, 0.5 * distance);
+    b.update(xb, xb, 0.5 * distance);
+  }
   const CandidatePairs c = candidate_pairs(a, b);
   ProximityBetween out;
   vf_pairs(a, xa, b, xb, c.vertex_face, distance, interior_only, out.a_vertex_b_face);

@@ -70,6 +70,21 @@ class SweptMesh {
   SweptMesh(const Eigen::MatrixXi& faces, int vertex_count);
   // Recomputes the boxes from the positions (the first call builds, later calls refit).
   void update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, double padding);
+  // Boxes for the interior proximity pairs closer than `distance` at positions x (n x 3): the
+  // pairs self_proximity and proximity keep with `interior_only`. Every such pair's boxes
+  // overlap, and far fewer others' do than with update(x, x, distance / 2):
+  //  - a vertex's box is its point;
+  //  - a face's box bounds its prism (the face swept by +-distance along its unit normal n), so
+  //    it grows by distance * |n_c| along axis c: a vertex whose closest point is inside the face
+  //    is at most `distance` from it along n;
+  //  - an edge's box grows by distance/2 * sqrt(1 - u_c^2) along axis c (u its unit direction):
+  //    interior closest points of two edges are joined perpendicularly to both, so the joining
+  //    vector's c-component is at most distance * min(sqrt(1 - u_c^2), sqrt(1 - v_c^2)).
+  // Each growth has a margin for rounding (kInteriorBoxMargin in bvh.cpp) and is capped at the
+  // growth of update(x, x, distance / 2) (distance for faces, whose vertices get none); faces
+  // of nearly zero area and zero-length edges take the cap. A smooth fine sheet then has no
+  // vertex-face candidates and about half the edge-edge ones.
+  void update_interior_proximity(const Eigen::MatrixXd& x, double distance);
   const Eigen::MatrixXi& faces() const { return faces_; }
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }
   int vertex_count() const { return vertex_count_; }
@@ -81,6 +96,7 @@ class SweptMesh {
   const Bvh& face_bvh() const { return face_bvh_; }
 
  private:
+  void refit_trees();  // builds the hierarchies at the first update, refits them later
   Eigen::MatrixXi faces_;
   std::vector<std::array<int, 2>> edges_;
   int vertex_count_;

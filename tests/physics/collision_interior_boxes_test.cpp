@@ -80,12 +80,17 @@ Vector3d random_unit(std::mt19937_64& rng) {
 // axis-aligned, where the edge boxes are thinnest.
 Soup adversarial_soup(std::mt19937_64& rng, double d, const Vector3d& origin, int pieces) {
   std::uniform_real_distribution<double> u(0, 1);
-  auto pick = [&](std::initializer_list<double> v) { return *(v.begin() + std::uniform_int_distribution<int>(0, int(v.size()) - 1)(rng)); };
+  auto pick = [&](std::initializer_list<double> v) {
+    return *(v.begin() + std::uniform_int_distribution<int>(0, int(v.size()) - 1)(rng));
+  };
   Soup s;
   for (int k = 0; k < pieces; ++k) {
     const bool aligned = u(rng) < 0.3;
     const Vector3d dir = aligned ? Vector3d::Unit(std::uniform_int_distribution<int>(0, 2)(rng)) : random_unit(rng);
-    Vector3d side = dir.cross(aligned ? Vector3d::Unit((std::uniform_int_distribution<int>(0, 2)(rng))) : random_unit(rng));
+    // Across the edge: along an axis's part perpendicular to it (where the edge boxes' bound
+    // e_c - u_c u is tight) or in a random direction.
+    const Vector3d axis = Vector3d::Unit(std::uniform_int_distribution<int>(0, 2)(rng));
+    Vector3d side = u(rng) < 0.5 ? Vector3d(axis - axis.dot(dir) * dir) : dir.cross(aligned ? axis : random_unit(rng));
     if (side.norm() < 1e-6) side = dir.unitOrthogonal();
     side.normalize();
     const Vector3d base = origin + 20 * d * Vector3d(k, 0, 0) + 0.1 * d * random_unit(rng);
@@ -104,7 +109,9 @@ Soup adversarial_soup(std::mt19937_64& rng, double d, const Vector3d& origin, in
         break;
       }
       case 1: {  // a point off a face, its foot near an edge of the face (inside or outside)
-        const Vector3d a = base, b = base + length * dir, c = base + length * (0.5 * dir + side * pick({1.0, 1e-3, 1e-5}));
+        // thin faces on both sides of kInteriorBoxFlatFace (1e-4), where the normal is still used
+        const double thin = pick({1.0, 1e-3, 2e-4, 1.01e-4, 1e-5});
+        const Vector3d a = base, b = base + length * dir, c = base + length * (0.5 * dir + thin * side);
         const Vector3d n = (b - a).cross(c - a).normalized();
         const double t = u(rng), rim = pick({-1e-12, 1e-12, 1e-7});
         const Vector3d foot = a + t * (b - a) + rim * length * (c - a).normalized();
@@ -199,7 +206,8 @@ TEST(CollisionInteriorBoxes, SmoothSheetKeepsItsPairsWithFewerCandidates) {
     for (int i = 0; i <= n; ++i) {
       const double u = h * i, v = h * j, r = 0.05, angle = u / r, twist = 0.8 * v;
       const Vector3d bent(r * std::sin(angle), v, r * (1 - std::cos(angle)));
-      x.row(j * (n + 1) + i) = (Eigen::AngleAxisd(twist, Vector3d::UnitY()) * bent + 1e-4 * Vector3d(noise(rng), noise(rng), noise(rng))).transpose();
+      const Vector3d jitter = 1e-4 * Vector3d(noise(rng), noise(rng), noise(rng));
+      x.row(j * (n + 1) + i) = (Eigen::AngleAxisd(twist, Vector3d::UnitY()) * bent + jitter).transpose();
     }
   col::SweptMesh mesh(grid_faces(n, n), int(x.rows()));
   Pairs vf, ee;
@@ -219,13 +227,19 @@ TEST(CollisionInteriorBoxes, SmoothSheetKeepsItsPairsWithFewerCandidates) {
   EXPECT_LT(tight.edge_edge.size(), wide.edge_edge.size() * 2 / 3);
 
   // Flat and axis-aligned, the prisms are the faces' own boxes grown across the sheet only: a
-  // face sees only the grid vertex at the far corner of its cell (not its own), against the
-  // 2 (d / h + 1)^2 or so around it with the wide boxes.
+  // face's box holds just its cell's four corners, of which one is not the face's own, against
+  // the 2 (d / h + 1)^2 or so vertices around it with the wide boxes.
   Eigen::MatrixXd flat = x;
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) flat.row(j * (n + 1) + i) << h * i, h * j, 0.0;
   mesh.update_interior_proximity(flat, d);
   EXPECT_LE(col::self_candidate_pairs(mesh).vertex_face.size(), std::size_t(mesh.faces().rows()));
+
+  // Boxes left by another update (CCD's, unpadded) are replaced: the same pairs again.
+  mesh.update(x, x, 0.0);
+  const auto again = col::self_proximity(mesh, x, d, true);
+  EXPECT_EQ(keys(again, col::ProximityPair::Kind::VertexFace), vf);
+  EXPECT_EQ(keys(again, col::ProximityPair::Kind::EdgeEdge), ee);
 }
 
 TEST(CollisionInteriorBoxes, BadInputsThrow) {

@@ -196,12 +196,16 @@ void SweptMesh::refit_trees() {
 
 namespace {
 
-// update_interior_proximity's rounding margin, relative to the distance plus the primitive's
-// size and coordinates. The closest points are computed in doubles, so a kept pair's joining
-// vector is perpendicular to the primitives only to within a few ulps of those magnitudes (the
-// edge-edge parameter's error along nearly parallel edges moves the points along the edges,
-// where the joining vector stays perpendicular to first order); 1e-6 is ten orders above that.
+// update_interior_proximity's rounding margins. The closest points are computed in doubles, so
+// a kept pair's joining vector is perpendicular to the primitives, and its foot inside them, only
+// to within rounding: a few ulps of the distance and the primitive's size (the edge-edge
+// parameter's error along nearly parallel edges moves the points along the edges, where the
+// joining vector stays perpendicular to first order; faces are well conditioned, see below), and
+// of the coordinates through the differences of positions, amplified up to 1 / kInteriorBoxFlatFace.
+// The margins are 1e-6 of the first (eight orders above them) and 1e-10 of the coordinates (two
+// orders above 1e4 ulps), so that a sheet far from the origin keeps its tight boxes.
 constexpr double kInteriorBoxMargin = 1e-6;
+constexpr double kInteriorBoxCoordinateMargin = 1e-10;
 // Faces with |(b - a) x (c - a)| below this times their longest squared edge length take the
 // full growth: their normal and closest-point weights are too ill-conditioned to bound.
 constexpr double kInteriorBoxFlatFace = 1e-4;
@@ -219,7 +223,8 @@ Aabb grown(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Ve
 void SweptMesh::update_interior_proximity(const Eigen::MatrixXd& x, double distance) {
   if (x.rows() != vertex_count_ || x.cols() != 3)
     throw Error("swept mesh: positions must be " + std::to_string(vertex_count_) + " x 3");
-  if (!(distance > 0) || !std::isfinite(distance)) throw Error("swept mesh: proximity distance must be positive and finite");
+  if (!(distance > 0) || !std::isfinite(distance))
+    throw Error("swept mesh: proximity distance must be positive and finite");
   const double d = distance;
   vertex_boxes_.resize(vertex_count_);
   for (int v = 0; v < vertex_count_; ++v) {
@@ -231,12 +236,14 @@ void SweptMesh::update_interior_proximity(const Eigen::MatrixXd& x, double dista
     const Eigen::Vector3d a = x.row(edges_[e][0]).transpose(), b = x.row(edges_[e][1]).transpose();
     const Eigen::Vector3d u = b - a;
     const double length = u.norm();
-    Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.5 * d);
+    Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.5 * d);  // the cap: update(x, x, d / 2)
     if (length > 0) {
-      const double margin = kInteriorBoxMargin * (d + length + std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+      const double coordinates = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+      const double margin = kInteriorBoxMargin * (d + length) + kInteriorBoxCoordinateMargin * coordinates;
       for (int c = 0; c < 3; ++c) {
-        const double uc = u[c] / length;
-        pad[c] = std::min(pad[c], 0.5 * d * std::sqrt(std::max(0.0, 1 - uc * uc)) + margin);
+        // sqrt(1 - u_c^2) from the other two components: no cancellation near an axis
+        const double across = std::hypot(u[(c + 1) % 3], u[(c + 2) % 3]) / length;
+        pad[c] = std::min(pad[c], 0.5 * d * across + margin);
       }
     }
     edge_boxes_[e] = grown(a.cwiseMin(b), a.cwiseMax(b), pad);
@@ -248,12 +255,14 @@ void SweptMesh::update_interior_proximity(const Eigen::MatrixXd& x, double dista
     const Eigen::Vector3d n = (b - a).cross(c - a);
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     const double area2 = n.norm();
-    Eigen::Vector3d pad = Eigen::Vector3d::Constant(d);
-    if (area2 > kInteriorBoxFlatFace * longest2) {
-      const double coordinates = std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff()});
-      const double margin = kInteriorBoxMargin * (d + std::sqrt(longest2) + coordinates);
-      for (int k = 0; k < 3; ++k) pad[k] = std::min(d, d * std::fabs(n[k]) / area2 + margin);
-    }
+    const double coordinates =
+        std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff()});
+    const double margin = kInteriorBoxMargin * (d + std::sqrt(longest2)) + kInteriorBoxCoordinateMargin * coordinates;
+    // The cap, d plus the margin: a vertex's computed distance below d can be an ulp or two
+    // above d in exact arithmetic (an axis-aligned face's normal component is exactly 1).
+    Eigen::Vector3d pad = Eigen::Vector3d::Constant(d + margin);
+    if (area2 > kInteriorBoxFlatFace * longest2)
+      for (int k = 0; k < 3; ++k) pad[k] = std::min(d + margin, d * std::fabs(n[k]) / area2 + margin);
     face_boxes_[f] = grown(a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c), pad);
   }
   refit_trees();

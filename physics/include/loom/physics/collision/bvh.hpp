@@ -81,9 +81,11 @@ class SweptMesh {
   //    interior closest points of two edges are joined perpendicularly to both, so the joining
   //    vector's c-component is at most distance * min(sqrt(1 - u_c^2), sqrt(1 - v_c^2)).
   // Each growth has a margin for rounding (kInteriorBoxMargin in bvh.cpp) and is capped at the
-  // growth of update(x, x, distance / 2) (distance for faces, whose vertices get none); faces
-  // of nearly zero area and zero-length edges take the cap. A smooth fine sheet then has no
-  // vertex-face candidates and about half the edge-edge ones.
+  // growth of update(x, x, distance / 2): distance / 2 for edges, distance plus the margin for
+  // faces (their vertices get none); faces of nearly zero area and zero-length edges take the
+  // cap. A flat axis-aligned sheet then has at most one vertex-face candidate per face (the far
+  // corner of its grid cell, on its box), a bent one a tenth as many as before, and both about
+  // half the edge-edge candidates.
   void update_interior_proximity(const Eigen::MatrixXd& x, double distance);
   const Eigen::MatrixXi& faces() const { return faces_; }
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }

@@ -41,11 +41,12 @@ struct ProximityPair {
 
 // Pairs within one mesh (adjacent primitives skipped), positions x (n x 3). Updates the mesh's
 // boxes to x padded by distance/2, or with `interior_only` to the tighter boxes of
-// SweptMesh::update_interior_proximity (the same pairs, fewer candidates). With `interior_only`, only pairs whose closest points lie
-// strictly inside both primitives are kept (VF: projection inside the face; EE: inside both
-// segments): within a cloth a pair with a closest point on a primitive's boundary is mostly an
-// in-plane neighbour two rings away, and any out-of-plane contact there is also the interior
-// pair of a neighbouring primitive (CollisionParams::self_pairs_interior_only).
+// SweptMesh::update_interior_proximity (the same pairs, fewer candidates). With
+// `interior_only`, only pairs whose closest points lie strictly inside both primitives are kept
+// (VF: projection inside the face; EE: inside both segments): within a cloth a pair with a
+// closest point on a primitive's boundary is mostly an in-plane neighbour two rings away, and
+// any out-of-plane contact there is also the interior pair of a neighbouring primitive
+// (CollisionParams::self_pairs_interior_only).
 std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
                                           bool interior_only = false);
 // Pairs between mesh a (positions xa) and mesh b (xb): VF with a's vertices and b's faces,

@@ -34,6 +34,45 @@ void put_row(MeshArrays& a, int i, const ClothMesh& cm, VertexId v) {
   a.u.row(i) << cm.u(v).x(), cm.u(v).y();
 }
 
+// Faces and hinges in a.index.to_dense's rows: every face in mesh order (with its corners'
+// material coordinates in face_u when `corner_u`, the node export's), then a hinge per interior
+// edge in edge order, then one per sewn pair across the seam (the panels' faces).
+void put_faces_and_hinges(MeshArrays& a, const ClothMesh& cm, bool corner_u) {
+  const Mesh& m = cm.mesh();
+  auto dense = [&](VertexId v) { return a.index.to_dense[v.idx()]; };
+  a.faces.resize(static_cast<int>(m.number_of_faces()), 3);
+  if (corner_u) a.face_u.resize(static_cast<int>(m.number_of_faces()), 6);
+  std::vector<int> face_dense(m.num_faces(), -1);
+  int fi = 0;
+  for (FaceId f : m.faces()) {
+    auto vs = cm.face_vertices(f);
+    a.faces.row(fi) << dense(vs[0]), dense(vs[1]), dense(vs[2]);
+    if (corner_u)
+      for (int k = 0; k < 3; ++k) a.face_u(fi, 2 * k) = cm.u(vs[k]).x(), a.face_u(fi, 2 * k + 1) = cm.u(vs[k]).y();
+    face_dense[f.idx()] = fi++;
+  }
+  std::vector<std::array<int, 6>> hinges;  // 4 vertices, 2 faces
+  auto hinge = [&](HalfedgeId h, HalfedgeId across) {  // h runs source -> target inside face(h)
+    hinges.push_back({dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
+                      dense(m.target(m.next(across))), face_dense[m.face(h).idx()], face_dense[m.face(across).idx()]});
+  };
+  for (EdgeId e : m.edges())
+    if (!m.is_border(e)) hinge(m.halfedge(e), m.opposite(m.halfedge(e)));
+  if (cm.has_seams())
+    for (HalfedgeId h : m.halfedges()) {
+      if (!cm.seam(h)) continue;
+      const HalfedgeId p = cm.seam_partner(h);
+      if (p == HalfedgeId() || p.idx() < h.idx()) continue;  // each pair once
+      hinge(h, p);
+    }
+  a.hinges.resize(static_cast<int>(hinges.size()), 4);
+  a.hinge_faces.resize(static_cast<int>(hinges.size()), 2);
+  for (std::size_t i = 0; i < hinges.size(); ++i) {
+    a.hinges.row(i) << hinges[i][0], hinges[i][1], hinges[i][2], hinges[i][3];
+    a.hinge_faces.row(i) << hinges[i][4], hinges[i][5];
+  }
+}
+
 // Rows over world nodes (mesh_arrays.hpp): the vertices of a node share the row of the first.
 MeshArrays export_nodes(const ClothMesh& cm) {
   const Mesh& m = cm.mesh();
@@ -64,38 +103,7 @@ MeshArrays export_nodes(const ClothMesh& cm) {
   for (HalfedgeId h : m.halfedges())
     if (!m.is_border(h) && m.is_border(m.opposite(h)) && !cm.seam(h))
       a.boundary[a.index.to_dense[m.source(h).idx()]] = a.boundary[a.index.to_dense[m.target(h).idx()]] = 1;
-  auto dense = [&](VertexId v) { return a.index.to_dense[v.idx()]; };
-  a.faces.resize(static_cast<int>(m.number_of_faces()), 3);
-  a.face_u.resize(static_cast<int>(m.number_of_faces()), 6);
-  std::vector<int> face_dense(m.num_faces(), -1);
-  int fi = 0;
-  for (FaceId f : m.faces()) {
-    auto vs = cm.face_vertices(f);
-    a.faces.row(fi) << dense(vs[0]), dense(vs[1]), dense(vs[2]);
-    for (int k = 0; k < 3; ++k) a.face_u(fi, 2 * k) = cm.u(vs[k]).x(), a.face_u(fi, 2 * k + 1) = cm.u(vs[k]).y();
-    face_dense[f.idx()] = fi++;
-  }
-  // Hinges: every interior edge, then one per sewn pair (the panels' faces across the seam).
-  std::vector<std::array<int, 6>> hinges;
-  for (EdgeId e : m.edges()) {
-    if (m.is_border(e)) continue;
-    const HalfedgeId h = m.halfedge(e), o = m.opposite(h);
-    hinges.push_back({dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
-                      dense(m.target(m.next(o))), face_dense[m.face(h).idx()], face_dense[m.face(o).idx()]});
-  }
-  for (HalfedgeId h : m.halfedges()) {
-    if (!cm.seam(h)) continue;
-    const HalfedgeId p = cm.seam_partner(h);
-    if (p == HalfedgeId() || p.idx() < h.idx()) continue;  // each pair once
-    hinges.push_back({dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
-                      dense(m.target(m.next(p))), face_dense[m.face(h).idx()], face_dense[m.face(p).idx()]});
-  }
-  a.hinges.resize(static_cast<int>(hinges.size()), 4);
-  a.hinge_faces.resize(static_cast<int>(hinges.size()), 2);
-  for (std::size_t i = 0; i < hinges.size(); ++i) {
-    a.hinges.row(i) << hinges[i][0], hinges[i][1], hinges[i][2], hinges[i][3];
-    a.hinge_faces.row(i) << hinges[i][4], hinges[i][5];
-  }
+  put_faces_and_hinges(a, cm, true);
   return a;
 }
 
@@ -116,33 +124,7 @@ MeshArrays export_arrays(const ClothMesh& cm) {
     a.pinned[i] = cm.pinned(v) ? 1 : 0;
     ++i;
   }
-  auto dense = [&](VertexId v) { return a.index.to_dense[v.idx()]; };
-
-  a.faces.resize(static_cast<int>(m.number_of_faces()), 3);
-  std::vector<int> face_dense(m.num_faces(), -1);
-  int fi = 0;
-  for (FaceId f : m.faces()) {
-    auto vs = cm.face_vertices(f);
-    a.faces.row(fi) << dense(vs[0]), dense(vs[1]), dense(vs[2]);
-    face_dense[f.idx()] = fi;
-    ++fi;
-  }
-
-  int nh = 0;
-  for (EdgeId e : m.edges())
-    if (!m.is_border(e)) ++nh;
-  a.hinges.resize(nh, 4);
-  a.hinge_faces.resize(nh, 2);
-  int hi = 0;
-  for (EdgeId e : m.edges()) {
-    if (m.is_border(e)) continue;
-    HalfedgeId h = m.halfedge(e);   // runs source -> target inside face(h)
-    HalfedgeId o = m.opposite(h);
-    a.hinges.row(hi) << dense(m.source(h)), dense(m.target(h)), dense(m.target(m.next(h))),
-        dense(m.target(m.next(o)));
-    a.hinge_faces.row(hi) << face_dense[m.face(h).idx()], face_dense[m.face(o).idx()];
-    ++hi;
-  }
+  put_faces_and_hinges(a, cm, false);
   return a;
 }
 

@@ -19,6 +19,28 @@ tube.obj: a tube of radius 0.15 m and height 0.4 m (axis z, bottom at z = 0) of 
 import math
 
 
+def panel_faces(v_of, nu, nv, mirrored=False):
+    """`f v/vt` lines, two triangles per quad, of both panels' nu x nv grids. v_of(p, i, j) is the
+    `v` number of panel p's grid point (i, j); the `vt` are numbered panel by panel, row by row.
+    Triangles are counter-clockwise in material space; mirrored: the grid's (i, j) axes are a
+    left-handed frame there (the skirt: i turns the sector's angle, j runs outwards)."""
+    def t(p, i, j):
+        return p * (nu + 1) * (nv + 1) + j * (nu + 1) + i + 1
+
+    lines = []
+    for p in range(2):
+        for j in range(nv):
+            for i in range(nu):
+                c = lambda di, dj: "%d/%d" % (v_of(p, i + di, j + dj), t(p, i + di, j + dj))
+                if mirrored:
+                    lines.append("f %s %s %s" % (c(0, 0), c(0, 1), c(1, 1)))
+                    lines.append("f %s %s %s" % (c(0, 0), c(1, 1), c(1, 0)))
+                else:
+                    lines.append("f %s %s %s" % (c(0, 0), c(1, 0), c(1, 1)))
+                    lines.append("f %s %s %s" % (c(0, 0), c(1, 1), c(0, 1)))
+    return lines
+
+
 def tube(radius, height, nu, nv, gap=0.1):
     cols = 2 * nu  # world columns around the tube
     # one panel's width: nu chords of the polygon, so the tube starts exactly at rest
@@ -33,18 +55,7 @@ def tube(radius, height, nu, nv, gap=0.1):
             for i in range(nu + 1):
                 lines.append("vt %.17g %.17g" % (p * (half + gap) + half * i / nu, height * j / nv))
 
-    def v(p, i, j):
-        return j * cols + (p * nu + i) % cols + 1
-
-    def t(p, i, j):
-        return p * (nu + 1) * (nv + 1) + j * (nu + 1) + i + 1
-
-    for p in range(2):
-        for j in range(nv):
-            for i in range(nu):
-                c = lambda di, dj: "%d/%d" % (v(p, i + di, j + dj), t(p, i + di, j + dj))
-                lines.append("f %s %s %s" % (c(0, 0), c(1, 0), c(1, 1)))
-                lines.append("f %s %s %s" % (c(0, 0), c(1, 1), c(0, 1)))
+    lines += panel_faces(lambda p, i, j: j * cols + (p * nu + i) % cols + 1, nu, nv)
     return "\n".join(lines) + "\n"
 
 
@@ -68,18 +79,7 @@ def skirt(r_waist, r_hem, height, nu, nv, gap=0.1):
                 a = step / 2 * i
                 lines.append("vt %.17g %.17g" % (p * (2 * (rho_waist + slant) + gap) + rho * math.cos(a), rho * math.sin(a)))
 
-    def v(p, i, j):
-        return j * cols + (p * nu + i) % cols + 1
-
-    def t(p, i, j):
-        return p * (nu + 1) * (nv + 1) + j * (nu + 1) + i + 1
-
-    for p in range(2):
-        for j in range(nv):
-            for i in range(nu):
-                c = lambda di, dj: "%d/%d" % (v(p, i + di, j + dj), t(p, i + di, j + dj))
-                lines.append("f %s %s %s" % (c(0, 0), c(0, 1), c(1, 1)))  # counter-clockwise in u
-                lines.append("f %s %s %s" % (c(0, 0), c(1, 1), c(1, 0)))
+    lines += panel_faces(lambda p, i, j: j * cols + (p * nu + i) % cols + 1, nu, nv, mirrored=True)
     return "\n".join(lines) + "\n"
 
 
@@ -119,15 +119,7 @@ def shirt(width=0.5, height=0.6, nu=10, nv=12, neck=0.2, armhole=0.2, depth=0.12
             for i in range(nu + 1):
                 lines.append("vt %.17g %.17g" % (p * (width + gap) + width * i / nu, height * j / nv))
 
-    def t_of(p, i, j):
-        return p * (nu + 1) * (nv + 1) + j * (nu + 1) + i + 1
-
-    for p in range(2):
-        for j in range(nv):
-            for i in range(nu):
-                c = lambda di, dj: "%d/%d" % (index[(p, i + di, j + dj)], t_of(p, i + di, j + dj))
-                lines.append("f %s %s %s" % (c(0, 0), c(1, 0), c(1, 1)))
-                lines.append("f %s %s %s" % (c(0, 0), c(1, 1), c(0, 1)))
+    lines += panel_faces(lambda p, i, j: index[(p, i, j)], nu, nv)
     return "\n".join(lines) + "\n"
 
 

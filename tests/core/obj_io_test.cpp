@@ -34,11 +34,6 @@ void expect_parse_error(const std::string& text, int line, const std::string& ne
 
 std::vector<Violation> violations_of(const std::string& text) { return validate_soup(parse(text)); }
 
-bool has_kind(const std::vector<Violation>& vs, const std::string& kind, const std::string& where_part = "") {
-  for (const auto& v : vs)
-    if (v.kind == kind && v.where.find(where_part) != std::string::npos) return true;
-  return false;
-}
 
 const char* kSquare =
     "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
@@ -128,7 +123,7 @@ TEST(ObjValidate, NamesNonManifoldEdge) {
   auto vs = violations_of(
       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\nvt 0 -1\nvt 0.5 1\n"
       "f 1/1 2/2 3/3\nf 2/2 1/1 4/4\nf 1/1 2/2 5/5\n");
-  ASSERT_TRUE(has_kind(vs, "non_manifold_edge", "edge 0-1")) << format_violations(vs);
+  ASSERT_TRUE(loom::test::has_violation(vs, "non_manifold_edge", "edge 0-1")) << format_violations(vs);
   // The message names the faces and their lines.
   bool lines = false;
   for (const auto& v : vs) lines |= v.detail.find("mesh.obj:13") != std::string::npos;
@@ -137,7 +132,7 @@ TEST(ObjValidate, NamesNonManifoldEdge) {
 
 TEST(ObjValidate, NamesNonManifoldVertex) {
   auto vs = violations_of("v 0 0 0\nv 1 0 0\nv 1 1 0\nv -1 0 0\nv -1 -1 0\nf 1 2 3\nf 1 4 5\n");
-  EXPECT_TRUE(has_kind(vs, "non_manifold_vertex", "vertex 0")) << format_violations(vs);
+  EXPECT_TRUE(loom::test::has_violation(vs, "non_manifold_vertex", "vertex 0")) << format_violations(vs);
 }
 
 TEST(ObjValidate, NamesInconsistentOrientation) {
@@ -145,20 +140,20 @@ TEST(ObjValidate, NamesInconsistentOrientation) {
   EXPECT_FALSE(vs.empty());
   auto vs2 = violations_of(
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 3/3 1/1 4/4\n");
-  EXPECT_TRUE(has_kind(vs2, "inconsistent_orientation", "edge 0-2")) << format_violations(vs2);
+  EXPECT_TRUE(loom::test::has_violation(vs2, "inconsistent_orientation", "edge 0-2")) << format_violations(vs2);
 }
 
 TEST(ObjValidate, NamesInvertedAndDegenerateMaterialTriangles) {
   auto inv = violations_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 0 1\nvt 1 0\nf 1/1 2/2 3/3\n");
-  ASSERT_TRUE(has_kind(inv, "inverted_material_triangle", "face 0 (mesh.obj:7)")) << format_violations(inv);
+  ASSERT_TRUE(loom::test::has_violation(inv, "inverted_material_triangle", "face 0 (mesh.obj:7)")) << format_violations(inv);
   auto deg = violations_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 1\nvt 2 2\nf 1/1 2/2 3/3\n");
-  EXPECT_TRUE(has_kind(deg, "degenerate_material_triangle", "face 0")) << format_violations(deg);
+  EXPECT_TRUE(loom::test::has_violation(deg, "degenerate_material_triangle", "face 0")) << format_violations(deg);
 }
 
 TEST(ObjValidate, NamesRepeatedAndIsolatedVertices) {
   auto vs = violations_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 0\nf 1 2 3\nf 1 1 2\n");
-  EXPECT_TRUE(has_kind(vs, "degenerate_face", "face 1")) << format_violations(vs);
-  EXPECT_TRUE(has_kind(vs, "isolated_vertex", "vertex 3")) << format_violations(vs);
+  EXPECT_TRUE(loom::test::has_violation(vs, "degenerate_face", "face 1")) << format_violations(vs);
+  EXPECT_TRUE(loom::test::has_violation(vs, "isolated_vertex", "vertex 3")) << format_violations(vs);
 }
 
 TEST(ObjValidate, BuildThrowsWithEveryProblem) {

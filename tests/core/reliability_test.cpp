@@ -59,11 +59,6 @@ TriangleSoup parse(const std::string& text) {
   return parse_obj(in, "mesh.obj", {});
 }
 
-bool has_kind(const std::vector<Violation>& vs, const std::string& kind) {
-  for (const auto& v : vs)
-    if (v.kind == kind) return true;
-  return false;
-}
 
 }  // namespace
 
@@ -134,7 +129,7 @@ TEST(ObjPlane, FlatMeshWithAFlippedFaceReportsOnlyTheOrientation) {
   auto vs = validate_soup(s);
   ASSERT_EQ(vs.size(), 1u) << format_violations(vs);
   EXPECT_EQ(vs[0].kind, "inconsistent_orientation");
-  EXPECT_FALSE(has_kind(vs, "degenerate_material_triangle"));
+  EXPECT_FALSE(loom::test::has_violation(vs, "degenerate_material_triangle"));
 }
 
 TEST(ObjPlane, ClosedBoxIsNotFlatRatherThanDegenerate) {

@@ -17,6 +17,7 @@
 #include "loom/core/invariants.hpp"
 #include "loom/core/obj_io.hpp"
 #include "loom/core/soup.hpp"
+#include "test_support.hpp"
 
 using namespace loom::core;
 
@@ -67,11 +68,6 @@ int sewn_count(const ClothMesh& m) {
   return n;
 }
 
-bool has_kind(const std::vector<Violation>& vs, const std::string& kind) {
-  for (const auto& v : vs)
-    if (v.kind == kind) return true;
-  return false;
-}
 
 }  // namespace
 
@@ -115,18 +111,18 @@ TEST(Seams, BrokenSeamsInAFileAreNamed) {
       "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\n"
       "vt 0 0\nvt 1 0\nvt 0.5 1\nvt 11 0\nvt 10 0\nvt 10.5 -1\nvt 20 0\nvt 21 0\nvt 20.5 1\n"
       "f 1/1 2/2 3/3\nf 2/4 1/5 4/6\nf 1/7 2/8 5/9\n");
-  EXPECT_TRUE(has_kind(validate_soup(three), "seam_non_manifold")) << format_violations(validate_soup(three));
+  EXPECT_TRUE(loom::test::has_violation(validate_soup(three), "seam_non_manifold")) << format_violations(validate_soup(three));
   // An interior vertex of a panel glued to another panel's corner.
   const TriangleSoup interior = parse(
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 0\nv 2 2 0\nv 3 2 0\n"
       "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\nvt 10 10\nvt 11 10\nvt 10 11\n"
       "f 1/1 2/2 5/5\nf 2/2 3/3 5/5\nf 3/3 4/4 5/5\nf 4/4 1/1 5/5\nf 5/6 6/7 7/8\n");
-  EXPECT_TRUE(has_kind(validate_soup(interior), "seam_vertex")) << format_violations(validate_soup(interior));
+  EXPECT_TRUE(loom::test::has_violation(validate_soup(interior), "seam_vertex")) << format_violations(validate_soup(interior));
   EXPECT_THROW(build_cloth_mesh(interior), loom::MeshError);
   // A dart: one panel sewn to itself along two edges that meet at a vertex with one vt.
   const TriangleSoup dart = parse("v 0 0 1\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 2/4\n");
   const auto dv = validate_soup(dart);
-  ASSERT_TRUE(has_kind(dv, "seam_vertex")) << format_violations(dv);
+  ASSERT_TRUE(loom::test::has_violation(dv, "seam_vertex")) << format_violations(dv);
   EXPECT_NE(format_violations(dv).find("a dart"), std::string::npos) << format_violations(dv);
 }
 
@@ -139,7 +135,7 @@ TEST(Seams, BrokenSeamsInMemoryAreNamed) {
   {  // one side moves: the seam opens in the world
     ClothMesh m = good;
     m.x(seam_vertex) = Point3(m.x(seam_vertex).x() + 0.01, m.x(seam_vertex).y(), m.x(seam_vertex).z());
-    EXPECT_TRUE(has_kind(check_invariants(m).violations, "seam_open"));
+    EXPECT_TRUE(loom::test::has_violation(check_invariants(m).violations, "seam_open"));
   }
   {  // one half no longer sewn: its partner has none
     ClothMesh m = good;
@@ -148,13 +144,13 @@ TEST(Seams, BrokenSeamsInMemoryAreNamed) {
         m.set_seam(h, false);
         break;
       }
-    EXPECT_TRUE(has_kind(check_invariants(m).violations, "seam_partner"));
+    EXPECT_TRUE(loom::test::has_violation(check_invariants(m).violations, "seam_partner"));
   }
   {  // a node left with one vertex
     ClothMesh m = good;
     m.set_node(seam_vertex, m.new_node());
     const auto vs = check_invariants(m).violations;
-    EXPECT_TRUE(has_kind(vs, "seam_vertex")) << format_violations(vs);
+    EXPECT_TRUE(loom::test::has_violation(vs, "seam_vertex")) << format_violations(vs);
   }
   {  // a sewn flag on an interior halfedge
     ClothMesh m = good;
@@ -163,7 +159,7 @@ TEST(Seams, BrokenSeamsInMemoryAreNamed) {
         m.set_seam(h, true);
         break;
       }
-    EXPECT_TRUE(has_kind(check_invariants(m).violations, "seam_partner"));
+    EXPECT_TRUE(loom::test::has_violation(check_invariants(m).violations, "seam_partner"));
   }
 }
 

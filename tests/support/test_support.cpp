@@ -99,4 +99,10 @@ std::uint64_t test_seed(std::uint64_t fallback) {
   return fallback;
 }
 
+bool has_violation(const std::vector<core::Violation>& vs, const std::string& kind, const std::string& where_part) {
+  for (const auto& v : vs)
+    if (v.kind == kind && v.where.find(where_part) != std::string::npos) return true;
+  return false;
+}
+
 }  // namespace loom::test

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "loom/core/violation.hpp"
+
 namespace loom::test {
 
 struct CommandResult {
@@ -31,6 +33,8 @@ int count_lines(const std::string& path);
 // A run's telemetry.jsonl, one JSON text per frame without the timings that differ between any
 // two runs (wall_s, phases, collision_seconds): runs that must agree bit for bit compare equal.
 std::vector<std::string> telemetry_untimed(const std::string& run_dir);
+// Whether some violation has this kind and, when `where_part` is given, names it in its `where`.
+bool has_violation(const std::vector<core::Violation>& vs, const std::string& kind, const std::string& where_part = "");
 // A run's telemetry.jsonl, one JSON object per frame, as written.
 std::vector<nlohmann::json> read_telemetry(const std::string& run_dir);
 // The world positions of an OBJ file's `v` lines, in order.

@@ -4,9 +4,13 @@
 #include <cholmod.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "loom/core/errors.hpp"
+#include "loom/core/parallel.hpp"
 
 namespace loom::physics {
 
@@ -30,19 +34,35 @@ class OpenMpSerial {
   bool active_;
   int saved_ = 0;
 };
+
+// Entries per chunk of the per-step gather into the permuted matrix (a plain copy: large chunks).
+constexpr std::size_t kGatherChunk = std::size_t{1} << 15;
 }  // namespace
 
+// CHOLMOD is handed the matrix already permuted. Its own path for a lower-triangular input
+// with a fill-reducing ordering transposes the matrix twice into freshly allocated arrays on
+// every factorisation (triu(P A Pᵀ), then its transpose); at 65k faces that was 6% of the frame,
+// much of it page faults. Here the ordering is computed once per pattern, the lower triangle of
+// P A Pᵀ gets a fixed pattern with a map from each of its entries to A's, and every step only
+// gathers the values into it (in parallel) and factorises it under the natural ordering, the one
+// case in which CHOLMOD uses its input in place. The factorisation sees the same matrix, with
+// the same sorted columns, and the same supernodes as before, so its factor is the same.
 struct CholmodSolver::Impl {
   cholmod_common common;
-  cholmod_factor* factor = nullptr;
+  cholmod_factor* factor = nullptr;  // symbolic and numeric factor of P A Pᵀ, natural ordering
   bool openmp = false;
+  int n = 0;
+  Eigen::Index source_nonzeros = -1;  // nonzeros of the analysed A, all stored entries
+  std::vector<int> perm;              // row k of P A Pᵀ is row perm[k] of A
+  std::vector<int> col_start;         // lower triangle of P A Pᵀ, compressed columns
+  std::vector<int> row;
+  std::vector<double> value;
+  std::vector<int> source;            // value[k] = A's valuePtr()[source[k]]
+  double lnz = 0, flops = 0;
+
   Impl() {
     cholmod_start(&common);
     common.supernodal = CHOLMOD_SUPERNODAL;
-    // Nested dissection (METIS on the graph, constrained minimum degree inside): on cloth
-    // meshes it leaves 10-25% fewer flops than AMD (80x80 hanging sheet: 7.0e8 against 9.1e8).
-    common.nmethods = 1;
-    common.method[0].ordering = CHOLMOD_NESDIS;
     common.print = 0;  // library code never prints
     common.error_handler = nullptr;
   }
@@ -51,25 +71,102 @@ struct CholmodSolver::Impl {
     cholmod_finish(&common);
   }
   // A view of Eigen's compressed column storage (no copy), lower triangle used.
-  cholmod_sparse view(const Eigen::SparseMatrix<double>& A) const {
+  static cholmod_sparse view(const Eigen::SparseMatrix<double>& A) {
+    return view(A.rows(), A.nonZeros(), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), 1);
+  }
+  static cholmod_sparse view(Eigen::Index n, Eigen::Index nnz, const int* p, const int* i, const double* x,
+                             int sorted) {
     cholmod_sparse s{};
-    s.nrow = static_cast<std::size_t>(A.rows());
-    s.ncol = static_cast<std::size_t>(A.cols());
-    s.nzmax = static_cast<std::size_t>(A.nonZeros());
-    s.p = const_cast<int*>(A.outerIndexPtr());
-    s.i = const_cast<int*>(A.innerIndexPtr());
-    s.x = const_cast<double*>(A.valuePtr());
+    s.nrow = s.ncol = static_cast<std::size_t>(n);
+    s.nzmax = static_cast<std::size_t>(nnz);
+    s.p = const_cast<int*>(p);
+    s.i = const_cast<int*>(i);
+    s.x = const_cast<double*>(x);
     s.stype = -1;
     s.itype = CHOLMOD_INT;
     s.xtype = CHOLMOD_REAL;
     s.dtype = CHOLMOD_DOUBLE;
-    s.sorted = 1;
+    s.sorted = sorted;
     s.packed = 1;
     return s;
+  }
+  cholmod_sparse permuted() const {
+    return view(n, static_cast<Eigen::Index>(row.size()), col_start.data(), row.data(), value.data(), 1);
   }
   void check(const char* what) const {
     if (common.status < CHOLMOD_OK)
       throw SolverError(std::string("CHOLMOD ") + what + " failed (status " + std::to_string(common.status) + ")");
+  }
+  void free_factor() {
+    if (factor) cholmod_free_factor(&factor, &common);
+  }
+  // Nested dissection (METIS on the graph, constrained minimum degree inside, then CHOLMOD's
+  // postorder): on cloth meshes it leaves 10-25% fewer flops than AMD (80x80 hanging sheet:
+  // 7.0e8 against 9.1e8). Only the permutation is kept.
+  void order(const Eigen::SparseMatrix<double>& A) {
+    cholmod_sparse s = view(A);
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_NESDIS;
+    common.postorder = 1;
+    common.supernodal = CHOLMOD_SIMPLICIAL;  // the ordering is the same; skip the supernodes
+    cholmod_factor* f = cholmod_analyze(&s, &common);
+    common.supernodal = CHOLMOD_SUPERNODAL;
+    if (common.status < CHOLMOD_OK || !f) {
+      if (f) cholmod_free_factor(&f, &common);
+      check("ordering");
+      throw SolverError("CHOLMOD ordering failed");
+    }
+    const int* p = static_cast<const int*>(f->Perm);
+    perm.assign(p, p + n);
+    cholmod_free_factor(&f, &common);
+  }
+  // The lower triangle of P A Pᵀ from A's lower triangle (entries above A's diagonal are not
+  // read, as CHOLMOD would not read them), columns sorted by row, and each entry's source.
+  void build_permuted_pattern(const Eigen::SparseMatrix<double>& A) {
+    std::vector<int> inverse(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) inverse[static_cast<std::size_t>(perm[static_cast<std::size_t>(k)])] = k;
+    const int* ap = A.outerIndexPtr();
+    const int* ai = A.innerIndexPtr();
+    col_start.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (int c = 0; c < n; ++c)
+      for (int k = ap[c]; k < ap[c + 1]; ++k)
+        if (ai[k] >= c) ++col_start[static_cast<std::size_t>(std::min(inverse[ai[k]], inverse[c])) + 1];
+    for (int c = 0; c < n; ++c) col_start[c + 1] += col_start[c];
+    const std::size_t nnz = static_cast<std::size_t>(col_start[n]);
+    std::vector<std::pair<int, int>> entries(nnz);  // (row, source) per column slot
+    std::vector<int> fill(col_start.begin(), col_start.end() - 1);
+    for (int c = 0; c < n; ++c)
+      for (int k = ap[c]; k < ap[c + 1]; ++k) {
+        if (ai[k] < c) continue;
+        const int i = inverse[ai[k]], j = inverse[c];
+        entries[static_cast<std::size_t>(fill[std::min(i, j)]++)] = {std::max(i, j), k};
+      }
+    row.resize(nnz);
+    source.resize(nnz);
+    value.assign(nnz, 0.0);
+    for (int c = 0; c < n; ++c) {
+      const auto first = entries.begin() + col_start[c], last = entries.begin() + col_start[c + 1];
+      std::sort(first, last);  // rows are distinct within a column: A is compressed
+      for (auto it = first; it != last; ++it) {
+        const auto k = static_cast<std::size_t>(it - entries.begin());
+        row[k] = it->first;
+        source[k] = it->second;
+      }
+    }
+  }
+  // The supernodal symbolic factorisation of P A Pᵀ under the natural ordering, unpostordered:
+  // its elimination tree is already postordered by the ordering above.
+  void analyze_permuted() {
+    cholmod_sparse s = permuted();
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_NATURAL;
+    common.postorder = 0;
+    factor = cholmod_analyze(&s, &common);
+    common.postorder = 1;
+    check("analysis");
+    if (!factor) throw SolverError("CHOLMOD analysis failed");
+    lnz = common.lnz;
+    flops = common.fl;
   }
 };
 
@@ -78,56 +175,74 @@ CholmodSolver::~CholmodSolver() = default;
 
 void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A) {
   if (!A.isCompressed() || A.rows() != A.cols()) throw SolverError("CHOLMOD: the matrix must be square and compressed");
-  if (impl_->factor) cholmod_free_factor(&impl_->factor, &impl_->common);
-  cholmod_sparse s = impl_->view(A);
-  const OpenMpSerial serial(!impl_->openmp);
-  impl_->factor = cholmod_analyze(&s, &impl_->common);
-  impl_->check("analysis");
-  if (!impl_->factor) throw SolverError("CHOLMOD analysis failed");
+  Impl& m = *impl_;
+  m.free_factor();
+  m.source_nonzeros = -1;
+  m.n = static_cast<int>(A.rows());
+  const OpenMpSerial serial(!m.openmp);
+  m.order(A);
+  m.build_permuted_pattern(A);
+  m.analyze_permuted();
+  m.source_nonzeros = A.nonZeros();
 }
 
 bool CholmodSolver::analyzed() const { return impl_->factor != nullptr; }
 bool CholmodSolver::openmp() const { return impl_->openmp; }
 
 long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
-  if (!impl_->factor) throw SolverError("CHOLMOD: factorize before analyze");
-  cholmod_sparse s = impl_->view(A);
+  Impl& m = *impl_;
+  if (!m.factor) throw SolverError("CHOLMOD: factorize before analyze");
+  if (!A.isCompressed() || A.rows() != m.n || A.cols() != m.n || A.nonZeros() != m.source_nonzeros)
+    throw SolverError("CHOLMOD: the matrix is " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) + " with " +
+                      std::to_string(A.nonZeros()) + " stored entries; the analysed pattern is " +
+                      std::to_string(m.n) + "x" + std::to_string(m.n) + " with " +
+                      std::to_string(m.source_nonzeros));
+  const double* ax = A.valuePtr();
+  core::parallel_for(m.value.size(), [&](std::size_t k) { m.value[k] = ax[m.source[k]]; }, kGatherChunk);
+  cholmod_sparse s = m.permuted();
   {
-    const OpenMpSerial serial(!impl_->openmp);
-    cholmod_factorize(&s, impl_->factor, &impl_->common);
+    const OpenMpSerial serial(!m.openmp);
+    cholmod_factorize(&s, m.factor, &m.common);
   }
-  if (impl_->common.status == CHOLMOD_NOT_POSDEF) {
-    const std::size_t k = impl_->factor->minor;  // column of the permuted matrix
-    const int* perm = static_cast<const int*>(impl_->factor->Perm);
-    return perm && k < impl_->factor->n ? perm[k] : static_cast<long>(k);
+  if (m.common.status == CHOLMOD_NOT_POSDEF) {
+    const std::size_t k = m.factor->minor;  // column of the permuted matrix
+    return k < m.perm.size() ? m.perm[k] : static_cast<long>(k);
   }
-  impl_->check("factorisation");
+  m.check("factorisation");
   return -1;
 }
 
 Eigen::VectorXd CholmodSolver::solve(const Eigen::VectorXd& b) const {
-  if (!impl_->factor) throw SolverError("CHOLMOD: solve before factorize");
+  const Impl& m = *impl_;
+  if (!m.factor) throw SolverError("CHOLMOD: solve before factorize");
+  if (b.size() != m.n)
+    throw SolverError("CHOLMOD: right-hand side of size " + std::to_string(b.size()) + " for a system of size " +
+                      std::to_string(m.n));
+  Eigen::VectorXd pb(m.n);
+  for (int k = 0; k < m.n; ++k) pb[k] = b[m.perm[static_cast<std::size_t>(k)]];
   cholmod_dense d{};
-  d.nrow = static_cast<std::size_t>(b.size());
+  d.nrow = static_cast<std::size_t>(m.n);
   d.ncol = 1;
   d.nzmax = d.nrow;
   d.d = d.nrow;
-  d.x = const_cast<double*>(b.data());
+  d.x = pb.data();
   d.xtype = CHOLMOD_REAL;
   d.dtype = CHOLMOD_DOUBLE;
   cholmod_dense* x = nullptr;
   {
-    const OpenMpSerial serial(!impl_->openmp);
-    x = cholmod_solve(CHOLMOD_A, impl_->factor, &d, &impl_->common);
+    const OpenMpSerial serial(!m.openmp);
+    x = cholmod_solve(CHOLMOD_A, m.factor, &d, &impl_->common);
   }
-  impl_->check("solve");
+  m.check("solve");
   if (!x) throw SolverError("CHOLMOD solve failed");
-  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x->x), b.size());
+  const double* px = static_cast<const double*>(x->x);
+  Eigen::VectorXd out(m.n);
+  for (int k = 0; k < m.n; ++k) out[m.perm[static_cast<std::size_t>(k)]] = px[k];
   cholmod_free_dense(&x, &impl_->common);
   return out;
 }
 
-double CholmodSolver::factor_nonzeros() const { return impl_->common.lnz; }
-double CholmodSolver::factor_flops() const { return impl_->common.fl; }
+double CholmodSolver::factor_nonzeros() const { return impl_->lnz; }
+double CholmodSolver::factor_flops() const { return impl_->flops; }
 
 }  // namespace loom::physics

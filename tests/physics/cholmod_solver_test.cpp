@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/cholmod_solver.hpp"
@@ -35,6 +36,17 @@ Eigen::SparseMatrix<double> random_spd(int n, std::mt19937_64& rng, double shift
   A.setFromTriplets(t.begin(), t.end());
   A.makeCompressed();
   return A;
+}
+
+// f() throws a SolverError whose message contains `part`.
+template <class F>
+void expect_solver_error(F&& f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no SolverError; expected one naming \"" << part << "\"";
+  } catch (const loom::SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
 }
 }  // namespace
 
@@ -94,6 +106,56 @@ TEST(CholmodSolver, NamesTheRowWhereTheMatrixIsNotPositiveDefinite) {
   solver.analyze(A);
   EXPECT_EQ(solver.factorize(A), 17);
   EXPECT_THROW(CholmodSolver().factorize(A), loom::SolverError);  // not analysed
+}
+
+// CHOLMOD reads the lower triangle only, and so does the permuted copy the solver factorises:
+// the full symmetric matrix and its lower triangle give the same solution bit for bit, and a new
+// pattern (another size) after the first analysis is analysed afresh.
+TEST(CholmodSolver, ReadsTheLowerTriangleOnlyAndReanalysesANewPattern) {
+  const auto seed = loom::test::test_seed(31);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  CholmodSolver full, lower;
+  for (const int n : {400, 120}) {
+    const Eigen::SparseMatrix<double> A = random_spd(n, rng, 0.5);
+    Eigen::SparseMatrix<double> L = A.triangularView<Eigen::Lower>();
+    L.makeCompressed();
+    ASSERT_LT(L.nonZeros(), A.nonZeros());
+    full.analyze(A);
+    lower.analyze(L);
+    EXPECT_EQ(full.factor_nonzeros(), lower.factor_nonzeros());
+    ASSERT_EQ(full.factorize(A), -1);
+    ASSERT_EQ(lower.factorize(L), -1);
+    const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, n);
+    const Eigen::VectorXd xf = full.solve(b), xl = lower.solve(b);
+    EXPECT_LT((A * xf - b).norm(), 1e-12 * b.norm()) << "n " << n;
+    for (int i = 0; i < n; ++i) ASSERT_EQ(xf[i], xl[i]) << "n " << n << " row " << i;
+  }
+}
+
+// A matrix whose pattern is not the analysed one, or a right-hand side of the wrong size, is a
+// SolverError that gives both sizes, never a read out of bounds.
+TEST(CholmodSolver, RefusesAPatternOrRightHandSideOtherThanTheAnalysedOnes) {
+  const auto seed = loom::test::test_seed(5);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  const Eigen::SparseMatrix<double> A = random_spd(60, rng, 1.0);
+  CholmodSolver solver;
+  solver.analyze(A);
+  ASSERT_EQ(solver.factorize(A), -1);
+  Eigen::SparseMatrix<double> B = A;
+  B.coeffRef(0, 59) += 0.0;  // a new stored entry
+  if (B.nonZeros() == A.nonZeros()) B.coeffRef(1, 58) += 0.0;
+  B.makeCompressed();
+  ASSERT_NE(B.nonZeros(), A.nonZeros());
+  expect_solver_error([&] { solver.factorize(B); }, "the analysed pattern is 60x60");
+  const Eigen::SparseMatrix<double> C = random_spd(61, rng, 1.0);
+  expect_solver_error([&] { solver.factorize(C); }, "61x61");
+  expect_solver_error([&] { solver.solve(Eigen::VectorXd::Ones(59)); },
+                                                     "size 59 for a system of size 60");
+  // the refused calls left the factorisation usable
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(60);
+  EXPECT_LT((A * solver.solve(b) - b).norm(), 1e-12 * b.norm());
 }
 
 TEST(CholmodSolver, AgreesWithTheSimplicialLdltInTheIntegrator) {

@@ -13,6 +13,7 @@
 #include "loom/physics/energies/data_stretching.hpp"
 #include "loom/physics/energies/stretching.hpp"
 #include "loom/physics/materials/data_material.hpp"
+#include "loom/physics/vertex_corners.hpp"
 
 namespace loom::physics {
 
@@ -41,6 +42,44 @@ struct ElementBatch {
     hessian.resize(with_hessian ? count : 0);
   }
 };
+
+// Adds the terms of a batch of elements (first .. first + count - 1, rows of K vertices) to the
+// force, the matrix and H v, in parallel over vertices: vertex w takes the corners at it in
+// element order (VertexCorners), from cursor[w] on. A vertex owns its force and H v rows and the
+// matrix's column block 3w..3w+2, to which block (t[a], w) of every element belongs, so every
+// entry receives the same additions in the same order as in one serial loop over the elements:
+// the sums are bit-identical to that loop's for any thread count.
+template <int K, class Vec, class Mat, class AddBlock>
+void add_batch_terms(const VertexCorners& corners, const int* elements, int first, int count,
+                     const std::vector<Vec>& gradient, const std::vector<Mat>& hessian, bool want_H,
+                     bool want_hv, double hv_scale, const AddBlock& add_block, const State& s,
+                     AssemblyResult& out, std::vector<int>& cursor) {
+  const int last = first + count;
+  core::parallel_for(cursor.size(), [&](std::size_t vertex) {
+    const int w = static_cast<int>(vertex);
+    int& i = cursor[vertex];
+    for (; i < corners.end(w) && corners.element(i) < last; ++i) {
+      const int e = corners.element(i), c = corners.corner(i);
+      const std::size_t j = static_cast<std::size_t>(e - first);
+      out.force.segment<3>(3 * w) -= gradient[j].template segment<3>(3 * c);
+      if (!want_H) continue;
+      const Mat& H = hessian[j];
+      for (int a = 0; a < K; ++a) add_block(e, a, c, H.template block<3, 3>(3 * a, 3 * c));
+      if (!want_hv) continue;
+      for (int b = 0; b < K; ++b) {
+        const Eigen::Matrix3d B = H.template block<3, 3>(3 * c, 3 * b);
+        out.hv.segment<3>(3 * w) += hv_scale * B * s.v.row(elements[K * e + b]).transpose();
+      }
+    }
+  });
+}
+
+// The first corner of every vertex: where add_batch_terms starts.
+std::vector<int> first_corners(const VertexCorners& corners) {
+  std::vector<int> cursor(static_cast<std::size_t>(corners.vertices()));
+  for (int v = 0; v < corners.vertices(); ++v) cursor[static_cast<std::size_t>(v)] = corners.begin(v);
+  return cursor;
+}
 
 // Slot of the entry (3i, 3j + c) in the compressed column-major matrix, or -1 when the block
 // (vertex i, vertex j) is not in the fixed sparsity pattern; rows 3i..3i+2 follow contiguously.
@@ -152,6 +191,12 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     const bool exact_data = data && mat.stiffness_derivative;
     const bool want_H = matrix || want_hv;
     ElementBatch<stretching::Vec9, stretching::Mat9> batch;
+    VertexCorners local;
+    const VertexCorners& corners = matrix ? matrix->face_corners() : (local = VertexCorners(s.faces, n));
+    std::vector<int> cursor = first_corners(corners);
+    const auto add_face_block = [&](int f, int a, int b, const Eigen::Matrix3d& B) {
+      if (matrix) matrix->add_face_block(f, a, b, opt.elastic_scale, B);
+    };
     for (int first = 0; first < s.num_faces(); first += kAssemblyBatch) {
       const int count = std::min(kAssemblyBatch, s.num_faces() - first);
       // The face terms in parallel, one slot per face (METHOD.md §4)...
@@ -180,24 +225,10 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
           if (!H.allFinite()) not_finite("stretching Hessian of face " + std::to_string(f));
         }
       });
-      // ...then summed serially in face order: the same sums as one serial loop.
-      for (int j = 0; j < count; ++j) {
-        const int f = first + j;
-        const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
-        const stretching::Vec9& g = batch.gradient[j];
-        out.stretching_energy += batch.energy[j];
-        for (int a = 0; a < 3; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
-        if (want_H) {
-          const stretching::Mat9& H = batch.hessian[j];
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) {
-              const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
-              if (matrix) matrix->add_face_block(f, a, b, opt.elastic_scale, B);
-              if (want_hv)
-                out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
-            }
-        }
-      }
+      // ...then added per vertex in face order (the same sums as one serial loop over faces).
+      for (int j = 0; j < count; ++j) out.stretching_energy += batch.energy[j];
+      add_batch_terms<3>(corners, s.faces.data(), first, count, batch.gradient, batch.hessian, want_H, want_hv,
+                         opt.elastic_hv_scale, add_face_block, s, out, cursor);
     }
   }
 
@@ -207,6 +238,12 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     const Eigen::VectorXd kb = hinge_bending_stiffness(s);
     const bool want_H = matrix || want_hv;
     ElementBatch<bending::Vec12, bending::Mat12> batch;
+    VertexCorners local;
+    const VertexCorners& corners = matrix ? matrix->hinge_corners() : (local = VertexCorners(s.hinges, n));
+    std::vector<int> cursor = first_corners(corners);
+    const auto add_hinge_block = [&](int h, int a, int b, const Eigen::Matrix3d& B) {
+      if (matrix) matrix->add_hinge_block(h, a, b, opt.elastic_scale, B);
+    };
     for (int first = 0; first < s.num_hinges(); first += kAssemblyBatch) {
       const int count = std::min(kAssemblyBatch, s.num_hinges() - first);
       batch.resize(count, want_H);
@@ -222,23 +259,9 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
         batch.energy[j] = W, batch.gradient[j] = g;
         if (want_H) batch.hessian[j] = bending::hessian(x, rest, w, kb[h]);  // PSD by construction
       });
-      for (int j = 0; j < count; ++j) {
-        const int h = first + j;
-        const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
-        const bending::Vec12& g = batch.gradient[j];
-        out.bending_energy += batch.energy[j];
-        for (int a = 0; a < 4; ++a) out.force.segment<3>(3 * t[a]) -= g.segment<3>(3 * a);
-        if (want_H) {
-          const bending::Mat12& H = batch.hessian[j];
-          for (int a = 0; a < 4; ++a)
-            for (int b = 0; b < 4; ++b) {
-              const Eigen::Matrix3d B = H.block<3, 3>(3 * a, 3 * b);
-              if (matrix) matrix->add_hinge_block(h, a, b, opt.elastic_scale, B);
-              if (want_hv)
-                out.hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
-            }
-        }
-      }
+      for (int j = 0; j < count; ++j) out.bending_energy += batch.energy[j];
+      add_batch_terms<4>(corners, s.hinges.data(), first, count, batch.gradient, batch.hessian, want_H, want_hv,
+                         opt.elastic_hv_scale, add_hinge_block, s, out, cursor);
     }
   }
 

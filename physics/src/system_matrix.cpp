@@ -53,6 +53,8 @@ void SystemMatrix::build_pattern(const State& s) {
   for (int h = 0; h < s.num_hinges(); ++h)
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b) hinge_slots_[h][4 * a + b] = slots(s.hinges(h, a), s.hinges(h, b));
+  face_corners_ = VertexCorners(s.faces, n);
+  hinge_corners_ = VertexCorners(s.hinges, n);
   diag_slots_.resize(n);
   for (int i = 0; i < n; ++i) diag_slots_[i] = slots(i, i);
   version_ = s.topology_version;

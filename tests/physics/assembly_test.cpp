@@ -4,8 +4,16 @@
 
 #include <Eigen/Dense>
 
+#include <cstdio>
+#include <cstring>
+#include <random>
+
 #include "fd_support.hpp"
+#include "loom/core/errors.hpp"
 #include "loom/physics/assembly.hpp"
+#include "loom/physics/energies/bending.hpp"
+#include "loom/physics/energies/stretching.hpp"
+#include "loom/physics/vertex_corners.hpp"
 #include "sheet_support.hpp"
 #include "test_support.hpp"
 
@@ -190,4 +198,98 @@ TEST(Assembly, SparsityPatternIsBuiltOncePerTopology) {
   ASSERT_GT(dense.norm(), 1.0);
   EXPECT_EQ((dense - Eigen::MatrixXd(fresh.matrix())).norm(), 0.0);
   EXPECT_LT((dense - dense.transpose()).norm(), 1e-12 * dense.norm());
+}
+
+// Assembly adds the element terms in parallel over vertices (each vertex takes the corners at it
+// in element order). This checks the promise that makes it reproducible: the matrix, the force and
+// H v are bit for bit the sums of one serial loop over the faces and then the hinges, in element
+// order. The sheet has more faces than one assembly batch (16,384), so the per-vertex cursors
+// carry over from one batch to the next.
+TEST(Assembly, ElementTermsAreSummedInElementOrderBitForBit) {
+  const auto seed = loom::test::test_seed(11);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  State s = loom::test::sheet_state(92, 92, 1.0, 1.0, test_material());
+  ASSERT_GT(s.num_faces(), 16384);
+  std::uniform_real_distribution<double> d(-1, 1);
+  for (int i = 0; i < s.num_vertices(); ++i) {
+    s.x(i, 2) += 0.02 * std::sin(7 * s.x(i, 0)) + 0.002 * d(rng);
+    for (int c = 0; c < 3; ++c) s.v(i, c) = d(rng);
+  }
+  AssemblyOptions opt;
+  opt.terms.gravity = opt.terms.wind = opt.terms.handles = false;
+  opt.elastic_scale = 0.7, opt.elastic_hv_scale = 0.5;
+  SystemMatrix M;
+  AssemblyResult r;
+  assemble(s, {}, opt, &M, r);
+
+  Eigen::SparseMatrix<double> A = M.matrix();
+  std::fill(A.valuePtr(), A.valuePtr() + A.nonZeros(), 0.0);
+  Eigen::VectorXd force = Eigen::VectorXd::Zero(3 * s.num_vertices()), hv = force;
+  auto add = [&](const int* t, int k, const auto& g, const auto& H) {
+    for (int a = 0; a < k; ++a) force.segment<3>(3 * t[a]) -= g.template segment<3>(3 * a);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) {
+        const Eigen::Matrix3d B = H.template block<3, 3>(3 * a, 3 * b);
+        for (int c = 0; c < 3; ++c)
+          for (int q = 0; q < 3; ++q) A.coeffRef(3 * t[a] + q, 3 * t[b] + c) += opt.elastic_scale * B(q, c);
+        hv.segment<3>(3 * t[a]) += opt.elastic_hv_scale * B * s.v.row(t[b]).transpose();
+      }
+  };
+  const Material& m = s.material;
+  const stretching::Stiffness k{m.k0, m.k1, m.k2, m.k3};
+  for (int f = 0; f < s.num_faces(); ++f) {
+    const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
+    stretching::Vec9 x;
+    for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+    Eigen::Matrix2d beta;
+    beta << s.Dm_inv(f, 0), s.Dm_inv(f, 1), s.Dm_inv(f, 2), s.Dm_inv(f, 3);
+    add(t, 3, stretching::gradient(x, beta, s.rest_area[f], k), stretching::hessian(x, beta, s.rest_area[f], k, true));
+  }
+  for (int h = 0; h < s.num_hinges(); ++h) {
+    const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
+    bending::Vec12 x;
+    for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+    const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
+    add(t, 4, bending::gradient(x, rest, w, m.bending), bending::hessian(x, rest, w, m.bending));
+  }
+  ASSERT_EQ(A.nonZeros(), M.matrix().nonZeros());
+  ASSERT_GT(A.norm(), 1.0);
+  auto same = [](const double* a, const double* b, Eigen::Index n) {
+    return std::memcmp(a, b, static_cast<std::size_t>(n) * sizeof(double)) == 0;
+  };
+  EXPECT_TRUE(same(A.valuePtr(), M.matrix().valuePtr(), A.nonZeros())) << "matrix";
+  EXPECT_TRUE(same(force.data(), r.force.data(), force.size())) << "force";
+  EXPECT_TRUE(same(hv.data(), r.hv.data(), hv.size())) << "H v";
+  // without a matrix (energies and forces only), the same force
+  AssemblyResult no_matrix;
+  assemble(s, {}, opt, nullptr, no_matrix);
+  EXPECT_TRUE(same(force.data(), no_matrix.force.data(), force.size())) << "force without a matrix";
+}
+
+// The per-vertex corner lists: every corner once, grouped by vertex, in element order; an
+// index out of range is an error that names the element.
+TEST(VertexCorners, ListsEachVertexsCornersInElementOrder) {
+  MatX3i faces(3, 3);
+  faces << 0, 1, 2, 2, 1, 3, 3, 4, 2;
+  const VertexCorners c(faces, 6);
+  ASSERT_EQ(c.vertices(), 6);
+  EXPECT_EQ(c.corners_per_element(), 3);
+  std::vector<std::vector<std::pair<int, int>>> got(6);
+  for (int v = 0; v < 6; ++v)
+    for (int i = c.begin(v); i < c.end(v); ++i) got[v].push_back({c.element(i), c.corner(i)});
+  using P = std::vector<std::pair<int, int>>;
+  EXPECT_EQ(got[0], (P{{0, 0}}));
+  EXPECT_EQ(got[1], (P{{0, 1}, {1, 1}}));
+  EXPECT_EQ(got[2], (P{{0, 2}, {1, 0}, {2, 2}}));
+  EXPECT_EQ(got[3], (P{{1, 2}, {2, 0}}));
+  EXPECT_EQ(got[4], (P{{2, 1}}));
+  EXPECT_TRUE(got[5].empty());
+  faces(2, 1) = 6;
+  try {
+    VertexCorners bad(faces, 6);
+    ADD_FAILURE() << "no error";
+  } catch (const loom::SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("element 2 names vertex 6 of 6"), std::string::npos) << e.what();
+  }
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "loom/physics/state.hpp"
+#include "loom/physics/vertex_corners.hpp"
 
 namespace loom::physics {
 
@@ -32,6 +33,10 @@ class SystemMatrix {
   const Eigen::SparseMatrix<double>& matrix() const { return A_; }
   Eigen::SparseMatrix<double>& matrix() { return A_; }
   long pattern_builds() const { return builds_; }
+  // Each vertex's face and hinge corners in element order, built with the pattern: the lists by
+  // which assembly adds element terms in parallel over vertices (physics/assembly.cpp).
+  const VertexCorners& face_corners() const { return face_corners_; }
+  const VertexCorners& hinge_corners() const { return hinge_corners_; }
 
  private:
   // slot of the entry (3i, 3j + c) for c = 0..2; rows 3i..3i+2 follow it contiguously
@@ -43,6 +48,7 @@ class SystemMatrix {
   std::vector<std::array<BlockSlots, 9>> face_slots_;     // m x (3x3 local pairs)
   std::vector<std::array<BlockSlots, 16>> hinge_slots_;   // h x (4x4 local pairs)
   std::vector<BlockSlots> diag_slots_;                    // n
+  VertexCorners face_corners_, hinge_corners_;
   long version_ = -1;
   int n_ = -1;
   bool built_ = false;

@@ -1,0 +1,16 @@
+#pragma once
+// Process-wide allocator policy, for programs (the `loom` command, the benchmarks) to choose in
+// main(); library code never calls it.
+namespace loom::core {
+
+// Keeps freed memory in the process's heap for later allocations instead of handing it back to
+// the kernel (glibc: large blocks are not mapped on their own, and the heap top is not trimmed
+// below 1 GiB of free space). A run frees and allocates again, after every remesh, the same large
+// buffers (the factor, the system matrix, the assembly and collision buffers); memory fresh from
+// the kernel costs a page fault per page on first touch, which was about a tenth of a frame at
+// 65,536 faces (docs/SCENES.md, Performance). Peak memory does not grow: freed blocks are reused.
+// Returns false when the C library refused (the policy then stays the default; nothing else
+// changes).
+bool retain_freed_memory();
+
+}  // namespace loom::core

@@ -100,25 +100,79 @@ struct CholmodSolver::Impl {
   void free_factor() {
     if (factor) cholmod_free_factor(&factor, &common);
   }
-  // Nested dissection (METIS on the graph, constrained minimum degree inside, then CHOLMOD's
-  // postorder): on cloth meshes it leaves 10-25% fewer flops than AMD (80x80 hanging sheet:
-  // 7.0e8 against 9.1e8). Only the permutation is kept.
-  void order(const Eigen::SparseMatrix<double>& A) {
-    cholmod_sparse s = view(A);
+  // The simplicial symbolic analysis of `s` under the current ordering settings (the ordering
+  // does not depend on the supernodes); returns its permutation. user_perm: a given ordering.
+  std::vector<int> permutation_of(cholmod_sparse& s, int* user_perm, const char* what) {
     common.nmethods = 1;
-    common.method[0].ordering = CHOLMOD_NESDIS;
     common.postorder = 1;
-    common.supernodal = CHOLMOD_SIMPLICIAL;  // the ordering is the same; skip the supernodes
-    cholmod_factor* f = cholmod_analyze(&s, &common);
+    common.supernodal = CHOLMOD_SIMPLICIAL;
+    cholmod_factor* f = user_perm ? cholmod_analyze_p(&s, user_perm, nullptr, 0, &common) : cholmod_analyze(&s, &common);
     common.supernodal = CHOLMOD_SUPERNODAL;
     if (common.status < CHOLMOD_OK || !f) {
       if (f) cholmod_free_factor(&f, &common);
-      check("ordering");
-      throw SolverError("CHOLMOD ordering failed");
+      check(what);
+      throw SolverError(std::string("CHOLMOD ") + what + " failed");
     }
     const int* p = static_cast<const int*>(f->Perm);
-    perm.assign(p, p + n);
+    std::vector<int> out(p, p + f->n);
     cholmod_free_factor(&f, &common);
+    return out;
+  }
+  // The lower pattern of the graph of A's groups of `block` rows and columns: groups g and h are
+  // joined when A (its lower triangle) has an entry in block (g, h).
+  static void group_pattern(const Eigen::SparseMatrix<double>& A, int block, std::vector<int>& p, std::vector<int>& i) {
+    const int groups = static_cast<int>(A.rows()) / block;
+    const int* ap = A.outerIndexPtr();
+    const int* ai = A.innerIndexPtr();
+    std::vector<int> seen(static_cast<std::size_t>(groups), -1);
+    p.assign(static_cast<std::size_t>(groups) + 1, 0);
+    i.clear();
+    for (int g = 0; g < groups; ++g) {
+      const std::size_t first = i.size();
+      for (int c = block * g; c < block * (g + 1); ++c)
+        for (int k = ap[c]; k < ap[c + 1]; ++k) {
+          const int h = ai[k] / block;
+          if (ai[k] < c || h < g || seen[static_cast<std::size_t>(h)] == g) continue;
+          seen[static_cast<std::size_t>(h)] = g;
+          i.push_back(h);
+        }
+      std::sort(i.begin() + static_cast<std::ptrdiff_t>(first), i.end());
+      p[static_cast<std::size_t>(g) + 1] = static_cast<int>(i.size());
+    }
+  }
+  // Nested dissection (METIS on the graph, constrained minimum degree inside, then CHOLMOD's
+  // postorder): on cloth meshes it leaves 10-25% fewer flops than AMD (80x80 hanging sheet:
+  // 7.0e8 against 9.1e8). With block > 1 (a vertex's three coordinates) the ordering is computed
+  // on the graph of the groups, with block² times fewer edges, and each group's rows are kept
+  // together; the final permutation is CHOLMOD's postorder of that one.
+  void order(const Eigen::SparseMatrix<double>& A, int block) {
+    cholmod_sparse s = view(A);
+    common.method[0].ordering = CHOLMOD_NESDIS;
+    if (block == 1) {
+      perm = permutation_of(s, nullptr, "ordering");
+      return;
+    }
+    std::vector<int> gp, gi;
+    group_pattern(A, block, gp, gi);
+    const int groups = n / block;
+    cholmod_sparse g{};
+    g.nrow = g.ncol = static_cast<std::size_t>(groups);
+    g.nzmax = gi.size();
+    g.p = gp.data();
+    g.i = gi.data();
+    g.stype = -1;
+    g.itype = CHOLMOD_INT;
+    g.xtype = CHOLMOD_PATTERN;
+    g.dtype = CHOLMOD_DOUBLE;
+    g.sorted = 1;
+    g.packed = 1;
+    const std::vector<int> group_perm = permutation_of(g, nullptr, "ordering");
+    std::vector<int> expanded(static_cast<std::size_t>(n));
+    for (int k = 0; k < groups; ++k)
+      for (int c = 0; c < block; ++c)
+        expanded[static_cast<std::size_t>(block * k + c)] = block * group_perm[static_cast<std::size_t>(k)] + c;
+    common.method[0].ordering = CHOLMOD_GIVEN;
+    perm = permutation_of(s, expanded.data(), "ordering");
   }
   // The lower triangle of P A Pᵀ from A's lower triangle (entries above A's diagonal are not
   // read, as CHOLMOD would not read them), columns sorted by row, and each entry's source.
@@ -173,14 +227,17 @@ struct CholmodSolver::Impl {
 CholmodSolver::CholmodSolver(bool openmp) : impl_(std::make_unique<Impl>()) { impl_->openmp = openmp; }
 CholmodSolver::~CholmodSolver() = default;
 
-void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A) {
+void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
   if (!A.isCompressed() || A.rows() != A.cols()) throw SolverError("CHOLMOD: the matrix must be square and compressed");
+  if (block < 1 || A.rows() % block != 0)
+    throw SolverError("CHOLMOD: a matrix of size " + std::to_string(A.rows()) + " cannot be ordered in groups of " +
+                      std::to_string(block));
   Impl& m = *impl_;
   m.free_factor();
   m.source_nonzeros = -1;
   m.n = static_cast<int>(A.rows());
   const OpenMpSerial serial(!m.openmp);
-  m.order(A);
+  m.order(A, block);
   m.build_permuted_pattern(A);
   m.analyze_permuted();
   m.source_nonzeros = A.nonZeros();

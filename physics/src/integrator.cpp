@@ -213,7 +213,7 @@ void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs,
     cholmod_ = std::make_unique<CholmodSolver>(params_.cholmod_openmp);
   try {
     if (analysed_builds_ != matrix_.pattern_builds() || !cholmod_->analyzed()) {  // once per pattern
-      cholmod_->analyze(A);
+      cholmod_->analyze(A, params_.cholmod_vertex_ordering ? 3 : 1);
       analysed_builds_ = matrix_.pattern_builds();
     }
     const long bad = cholmod_->factorize(A);

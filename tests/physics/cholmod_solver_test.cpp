@@ -158,22 +158,61 @@ TEST(CholmodSolver, RefusesAPatternOrRightHandSideOtherThanTheAnalysedOnes) {
   EXPECT_LT((A * solver.solve(b) - b).norm(), 1e-12 * b.norm());
 }
 
+// A matrix whose rows come in groups of three (a vertex's coordinates) may be ordered on the
+// graph of the groups: it solves to rounding with about the fill of the scalar ordering. A size
+// that is not a multiple of the group size is refused.
+TEST(CholmodSolver, OrdersTheGraphOfGroupsOfRows) {
+  const auto seed = loom::test::test_seed(41);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  const int groups = 400;
+  const Eigen::SparseMatrix<double> G = random_spd(groups, rng, 0.5);
+  // G ⊗ (a fixed SPD 3x3 block): every group pair joined in G is a dense 3x3 block
+  Eigen::Matrix3d B;
+  B << 2.0, 0.3, -0.2, 0.3, 1.5, 0.1, -0.2, 0.1, 1.8;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int c = 0; c < G.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(G, c); it; ++it)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) t.push_back({3 * static_cast<int>(it.row()) + a, 3 * c + b, it.value() * B(a, b)});
+  Eigen::SparseMatrix<double> A(3 * groups, 3 * groups);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  CholmodSolver scalar, grouped;
+  scalar.analyze(A, 1);
+  grouped.analyze(A, 3);
+  EXPECT_LT(grouped.factor_nonzeros(), 1.5 * scalar.factor_nonzeros());
+  EXPECT_GT(grouped.factor_nonzeros(), 0.5 * scalar.factor_nonzeros());
+  ASSERT_EQ(grouped.factorize(A), -1);
+  const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, 3 * groups);
+  EXPECT_LT((A * grouped.solve(b) - b).norm(), 1e-12 * b.norm());
+  Eigen::SparseMatrix<double> bad = A;
+  bad.coeffRef(17, 17) = -1e3;  // the row of A named for a non-positive pivot, in A's numbering
+  EXPECT_EQ(grouped.factorize(bad), 17);
+  expect_solver_error([&] { CholmodSolver().analyze(random_spd(10, rng, 1.0), 3); }, "size 10 cannot be ordered in groups of 3");
+  expect_solver_error([&] { CholmodSolver().analyze(A, 0); }, "groups of 0");
+}
+
+// With either fill-reducing ordering (the scalar graph's or the vertex graph's).
 TEST(CholmodSolver, AgreesWithTheSimplicialLdltInTheIntegrator) {
-  State a = loom::test::sheet_state(8, 8, 1.0, 1.0, Material{});
-  a.pinned[72] = a.pinned[80] = 1;
-  State b = a;
-  const MatX3 start = a.x;
-  IntegratorParams pa, pb;
-  pa.linear_solver = LinearSolver::Cholmod;
-  pb.linear_solver = LinearSolver::Cholesky;
-  Integrator ia(pa), ib(pb);
-  StepInputs in;
-  in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
-  for (int k = 0; k < 20; ++k) {
-    in.step_index = k;
-    EXPECT_LT(ia.step(a, in).linear_residual, 1e-12);
-    ib.step(b, in);
+  for (const bool vertex_ordering : {false, true}) {
+    State a = loom::test::sheet_state(8, 8, 1.0, 1.0, Material{});
+    a.pinned[72] = a.pinned[80] = 1;
+    State b = a;
+    const MatX3 start = a.x;
+    IntegratorParams pa, pb;
+    pa.linear_solver = LinearSolver::Cholmod;
+    pa.cholmod_vertex_ordering = vertex_ordering;
+    pb.linear_solver = LinearSolver::Cholesky;
+    Integrator ia(pa), ib(pb);
+    StepInputs in;
+    in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
+    for (int k = 0; k < 20; ++k) {
+      in.step_index = k;
+      EXPECT_LT(ia.step(a, in).linear_residual, 1e-12);
+      ib.step(b, in);
+    }
+    EXPECT_GT((a.x - start).norm(), 1e-3) << "nothing moved";
+    EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm()) << "vertex ordering " << vertex_ordering;
   }
-  EXPECT_GT((a.x - start).norm(), 1e-3) << "nothing moved";
-  EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm());
 }

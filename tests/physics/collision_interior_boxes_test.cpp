@@ -140,7 +140,7 @@ TEST(CollisionInteriorBoxes, SelfPairsEqualBruteForceOnAdversarialSoups) {
   std::mt19937_64 rng(seed);
   int vf_total = 0, ee_total = 0;
   for (const double d : {0.01, 1.0})
-    for (const Vector3d origin : {Vector3d(0, 0, 0), Vector3d(1e3, -2e3, 5e2)}) {
+    for (const Vector3d& origin : {Vector3d(0, 0, 0), Vector3d(1e3, -2e3, 5e2)}) {
       const Soup s = adversarial_soup(rng, d, origin, 90);
       const Eigen::MatrixXd x = s.x();
       col::SweptMesh mesh(s.faces(), int(x.rows()));

@@ -18,9 +18,11 @@ class CholmodSolver {
   CholmodSolver(const CholmodSolver&) = delete;
   CholmodSolver& operator=(const CholmodSolver&) = delete;
 
-  // Symbolic analysis of A's pattern (square, compressed; the lower triangle is read). Throws
-  // SolverError when CHOLMOD fails.
-  void analyze(const Eigen::SparseMatrix<double>& A);
+  // Symbolic analysis of A's pattern (square, compressed; the lower triangle is read). With
+  // block > 1, A's rows and columns come in groups of `block` (a vertex's three coordinates) and
+  // the fill-reducing ordering is computed on the graph of the groups (faster, and the groups stay
+  // together). Throws SolverError when CHOLMOD fails or the size is not a multiple of block.
+  void analyze(const Eigen::SparseMatrix<double>& A, int block = 1);
   bool analyzed() const;
   bool openmp() const;
   // Numeric factorisation A = L Lᵀ with the analysed pattern. Returns -1 on success, else the

@@ -70,6 +70,14 @@ struct IntegratorParams {
   // linear solve 13.5 s with them, 7.2 s without; the uniform 16,641-vertex sheet 14.5 s and
   // 8.1 s over 4 frames). The factors are the same either way.
   bool cholmod_openmp = false;
+  // CHOLMOD's nested-dissection ordering computed on the vertex graph (each vertex's three rows
+  // kept together) instead of the 3n x 3n scalar graph. The analysis runs after every remesh and
+  // takes a sixth of the time (grid of 2,209 vertices: 58 -> 10 ms; 32,400 vertices: 1.24 ->
+  // 0.26 s), for 1-4% more factor entries and 3-13% more flops. Off by default: at the shipped
+  // scenes' sizes the whole run is no faster (sheet_on_sphere, per vertex), and it changes the
+  // rounding and so the trajectory; on for meshes of tens of thousands of vertices
+  // (docs/SCENES.md, Performance).
+  bool cholmod_vertex_ordering = false;
   double cg_tolerance = 1e-8;      // relative residual
   int cg_max_iterations = 1000;
   CgPreconditioner cg_preconditioner = CgPreconditioner::IncompleteCholesky;
@@ -195,6 +203,9 @@ void visit(V& v, IntegratorParams& p) {
   v.field("cholmod_openmp", p.cholmod_openmp,
           "let CHOLMOD's supernodal factorisation open its OpenMP parallel regions (false: serial, "
           "faster on few cores; the factors are the same)");
+  v.field("cholmod_vertex_ordering", p.cholmod_vertex_ordering,
+          "compute CHOLMOD's fill-reducing ordering on the vertex graph (a vertex's three rows together; "
+          "a sixth of the analysis time) instead of the scalar graph");
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
   v.choice("cg_preconditioner", p.cg_preconditioner,

@@ -8,7 +8,8 @@ namespace loom::core {
 // below 1 GiB of free space). A run frees and allocates again, after every remesh, the same large
 // buffers (the factor, the system matrix, the assembly and collision buffers); memory fresh from
 // the kernel costs a page fault per page on first touch, which was about a tenth of a frame at
-// 65,536 faces (docs/SCENES.md, Performance). Peak memory does not grow: freed blocks are reused.
+// 65,536 faces (docs/SCENES.md, Performance). Freed blocks are reused, so peak memory stays
+// about the same (within 2% on the frame benchmark and sheet_on_sphere).
 // Returns false when the C library refused (the policy then stays the default; nothing else
 // changes).
 bool retain_freed_memory();

@@ -16,7 +16,8 @@ constexpr int kKeptHeapTop = 1 << 30;
 
 bool retain_freed_memory() {
 #if defined(__GLIBC__)
-  // M_MMAP_MAX 0: no block gets a mapping of its own, so freeing one never unmaps it
+  // M_MMAP_MAX 0: blocks of the main heap get no mapping of their own, so freeing one never
+  // unmaps it
   return mallopt(M_MMAP_MAX, 0) == 1 && mallopt(M_TRIM_THRESHOLD, kKeptHeapTop) == 1;
 #else
   return false;

@@ -58,18 +58,32 @@ void add_batch_terms(const VertexCorners& corners, const int* elements, int firs
   core::parallel_for(cursor.size(), [&](std::size_t vertex) {
     const int w = static_cast<int>(vertex);
     int& i = cursor[vertex];
-    for (; i < corners.end(w) && corners.element(i) < last; ++i) {
-      const int e = corners.element(i), c = corners.corner(i);
+    while (i < corners.end(w) && corners.element(i) < last) {
+      // the corners of element e at w: one, or several when e repeats the vertex (a seam)
+      const int e = corners.element(i);
+      int run_end = i + 1;
+      while (run_end < corners.end(w) && corners.element(run_end) == e) ++run_end;
       const std::size_t j = static_cast<std::size_t>(e - first);
-      out.force.segment<3>(3 * w) -= gradient[j].template segment<3>(3 * c);
-      if (!want_H) continue;
-      const Mat& H = hessian[j];
-      for (int a = 0; a < K; ++a) add_block(e, a, c, H.template block<3, 3>(3 * a, 3 * c));
-      if (!want_hv) continue;
-      for (int b = 0; b < K; ++b) {
-        const Eigen::Matrix3d B = H.template block<3, 3>(3 * c, 3 * b);
-        out.hv.segment<3>(3 * w) += hv_scale * B * s.v.row(elements[K * e + b]).transpose();
+      for (int k = i; k < run_end; ++k)
+        out.force.segment<3>(3 * w) -= gradient[j].template segment<3>(3 * corners.corner(k));
+      if (want_H) {
+        const Mat& H = hessian[j];
+        // blocks (t[a], w) in the serial loop's order: a outer, the corners at w inner
+        for (int a = 0; a < K; ++a)
+          for (int k = i; k < run_end; ++k) {
+            const int c = corners.corner(k);
+            add_block(e, a, c, H.template block<3, 3>(3 * a, 3 * c));
+          }
+        if (want_hv)
+          for (int k = i; k < run_end; ++k) {
+            const int c = corners.corner(k);
+            for (int b = 0; b < K; ++b) {
+              const Eigen::Matrix3d B = H.template block<3, 3>(3 * c, 3 * b);
+              out.hv.segment<3>(3 * w) += hv_scale * B * s.v.row(elements[K * e + b]).transpose();
+            }
+          }
       }
+      i = run_end;
     }
   });
 }

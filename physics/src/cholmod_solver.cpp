@@ -53,6 +53,7 @@ struct CholmodSolver::Impl {
   bool openmp = false;
   int n = 0;
   Eigen::Index source_nonzeros = -1;  // nonzeros of the analysed A, all stored entries
+  std::vector<int> source_outer, source_inner;  // the analysed A's pattern, checked per step
   std::vector<int> perm;              // row k of P A Pᵀ is row perm[k] of A
   std::vector<int> col_start;         // lower triangle of P A Pᵀ, compressed columns
   std::vector<int> row;
@@ -235,11 +236,14 @@ void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
   Impl& m = *impl_;
   m.free_factor();
   m.source_nonzeros = -1;
+  m.lnz = m.flops = 0;
   m.n = static_cast<int>(A.rows());
   const OpenMpSerial serial(!m.openmp);
   m.order(A, block);
   m.build_permuted_pattern(A);
   m.analyze_permuted();
+  m.source_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+  m.source_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
   m.source_nonzeros = A.nonZeros();
 }
 
@@ -254,6 +258,11 @@ long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
                       std::to_string(A.nonZeros()) + " stored entries; the analysed pattern is " +
                       std::to_string(m.n) + "x" + std::to_string(m.n) + " with " +
                       std::to_string(m.source_nonzeros));
+  // the same count of entries in other places would gather values into the wrong slots
+  if (!std::equal(m.source_outer.begin(), m.source_outer.end(), A.outerIndexPtr()) ||
+      !std::equal(m.source_inner.begin(), m.source_inner.end(), A.innerIndexPtr()))
+    throw SolverError("CHOLMOD: the matrix's sparsity pattern is not the analysed one (same size and count of "
+                      "entries, other places)");
   const double* ax = A.valuePtr();
   core::parallel_for(m.value.size(), [&](std::size_t k) { m.value[k] = ax[m.source[k]]; }, kGatherChunk);
   cholmod_sparse s = m.permuted();

@@ -1,5 +1,6 @@
 // core::retain_freed_memory: after it, a large block that is freed and allocated again reuses
-// the pages already touched, instead of fresh pages that each cost a page fault.
+// the pages already touched, instead of fresh pages that each cost a page fault. (The policy then
+// stays in force for the rest of this test program, as it does in the `loom` program.)
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>

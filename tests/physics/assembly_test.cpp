@@ -205,24 +205,13 @@ TEST(Assembly, SparsityPatternIsBuiltOncePerTopology) {
 // H v are bit for bit the sums of one serial loop over the faces and then the hinges, in element
 // order. The sheet has more faces than one assembly batch (16,384), so the per-vertex cursors
 // carry over from one batch to the next.
-TEST(Assembly, ElementTermsAreSummedInElementOrderBitForBit) {
-  const auto seed = loom::test::test_seed(11);
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
-  State s = loom::test::sheet_state(92, 92, 1.0, 1.0, test_material());
-  ASSERT_GT(s.num_faces(), 16384);
-  std::uniform_real_distribution<double> d(-1, 1);
-  for (int i = 0; i < s.num_vertices(); ++i) {
-    s.x(i, 2) += 0.02 * std::sin(7 * s.x(i, 0)) + 0.002 * d(rng);
-    for (int c = 0; c < 3; ++c) s.v(i, c) = d(rng);
-  }
-  AssemblyOptions opt;
-  opt.terms.gravity = opt.terms.wind = opt.terms.handles = false;
-  opt.elastic_scale = 0.7, opt.elastic_hv_scale = 0.5;
+namespace {
+// The matrix, force and H v of assemble() against one serial loop over the faces and then the
+// hinges, in element order: bit for bit.
+void expect_serial_sums(const State& s, const AssemblyOptions& opt) {
   SystemMatrix M;
   AssemblyResult r;
   assemble(s, {}, opt, &M, r);
-
   Eigen::SparseMatrix<double> A = M.matrix();
   std::fill(A.valuePtr(), A.valuePtr() + A.nonZeros(), 0.0);
   Eigen::VectorXd force = Eigen::VectorXd::Zero(3 * s.num_vertices()), hv = force;
@@ -238,21 +227,23 @@ TEST(Assembly, ElementTermsAreSummedInElementOrderBitForBit) {
   };
   const Material& m = s.material;
   const stretching::Stiffness k{m.k0, m.k1, m.k2, m.k3};
-  for (int f = 0; f < s.num_faces(); ++f) {
-    const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
-    stretching::Vec9 x;
-    for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
-    Eigen::Matrix2d beta;
-    beta << s.Dm_inv(f, 0), s.Dm_inv(f, 1), s.Dm_inv(f, 2), s.Dm_inv(f, 3);
-    add(t, 3, stretching::gradient(x, beta, s.rest_area[f], k), stretching::hessian(x, beta, s.rest_area[f], k, true));
-  }
-  for (int h = 0; h < s.num_hinges(); ++h) {
-    const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
-    bending::Vec12 x;
-    for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
-    const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
-    add(t, 4, bending::gradient(x, rest, w, m.bending), bending::hessian(x, rest, w, m.bending));
-  }
+  if (opt.terms.stretching)
+    for (int f = 0; f < s.num_faces(); ++f) {
+      const int t[3] = {s.faces(f, 0), s.faces(f, 1), s.faces(f, 2)};
+      stretching::Vec9 x;
+      for (int a = 0; a < 3; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+      Eigen::Matrix2d beta;
+      beta << s.Dm_inv(f, 0), s.Dm_inv(f, 1), s.Dm_inv(f, 2), s.Dm_inv(f, 3);
+      add(t, 3, stretching::gradient(x, beta, s.rest_area[f], k), stretching::hessian(x, beta, s.rest_area[f], k, true));
+    }
+  if (opt.terms.bending)
+    for (int h = 0; h < s.num_hinges(); ++h) {
+      const int t[4] = {s.hinges(h, 0), s.hinges(h, 1), s.hinges(h, 2), s.hinges(h, 3)};
+      bending::Vec12 x;
+      for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = s.x.row(t[a]).transpose();
+      const double rest = s.hinge_rest_angle[h], w = s.hinge_weight[h];
+      add(t, 4, bending::gradient(x, rest, w, m.bending), bending::hessian(x, rest, w, m.bending));
+    }
   ASSERT_EQ(A.nonZeros(), M.matrix().nonZeros());
   ASSERT_GT(A.norm(), 1.0);
   auto same = [](const double* a, const double* b, Eigen::Index n) {
@@ -265,6 +256,38 @@ TEST(Assembly, ElementTermsAreSummedInElementOrderBitForBit) {
   AssemblyResult no_matrix;
   assemble(s, {}, opt, nullptr, no_matrix);
   EXPECT_TRUE(same(force.data(), no_matrix.force.data(), force.size())) << "force without a matrix";
+}
+}  // namespace
+
+// Assembly adds the element terms in parallel over vertices (each vertex takes the corners at it
+// in element order). This checks the promise that makes it reproducible: the sums are bit for bit
+// those of one serial loop over the elements. The sheet has more faces than one assembly batch
+// (16,384), so the per-vertex cursors carry over from one batch to the next; and faces that name a
+// vertex twice (as a sewn seam can) get their additions in the serial loop's order too.
+TEST(Assembly, ElementTermsAreSummedInElementOrderBitForBit) {
+  const auto seed = loom::test::test_seed(11);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  State s = loom::test::sheet_state(92, 92, 1.0, 1.0, test_material());
+  ASSERT_GT(s.num_faces(), 16384);
+  std::uniform_real_distribution<double> d(-1, 1);
+  for (int i = 0; i < s.num_vertices(); ++i) {
+    s.x(i, 2) += 0.02 * std::sin(7 * s.x(i, 0)) + 0.002 * d(rng);
+    for (int c = 0; c < 3; ++c) s.v(i, c) = d(rng);
+  }
+  AssemblyOptions opt;
+  opt.terms.gravity = opt.terms.wind = opt.terms.handles = false;
+  opt.elastic_scale = 0.7, opt.elastic_hv_scale = 0.5;
+  expect_serial_sums(s, opt);
+  // faces with a repeated corner (rest data kept from the sheet; bending off: the hinges at
+  // such a face have no normal)
+  std::uniform_int_distribution<int> pick(0, s.num_faces() - 1);
+  for (int k = 0; k < 20; ++k) {
+    const int f = pick(rng);
+    s.faces(f, k % 3) = s.faces(f, (k + 1) % 3);
+  }
+  opt.terms.bending = false;
+  expect_serial_sums(s, opt);
 }
 
 // The per-vertex corner lists: every corner once, grouped by vertex, in element order; an

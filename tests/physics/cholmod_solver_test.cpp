@@ -149,6 +149,25 @@ TEST(CholmodSolver, RefusesAPatternOrRightHandSideOtherThanTheAnalysedOnes) {
   B.makeCompressed();
   ASSERT_NE(B.nonZeros(), A.nonZeros());
   expect_solver_error([&] { solver.factorize(B); }, "the analysed pattern is 60x60");
+  // as many entries, one of them elsewhere: (r, c) replaced by (r2, c), below the diagonal
+  std::vector<Eigen::Triplet<double>> moved;
+  bool done = false;
+  for (int c = 0; c < A.outerSize() && !done; ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
+      if (!done && it.row() > c + 1 && A.coeff(c + 1, c) == 0.0 && it.row() != c + 1) {
+        moved.clear();
+        for (int cc = 0; cc < A.outerSize(); ++cc)
+          for (Eigen::SparseMatrix<double>::InnerIterator jt(A, cc); jt; ++jt)
+            if (!(cc == c && jt.row() == it.row())) moved.push_back({static_cast<int>(jt.row()), cc, jt.value()});
+        moved.push_back({c + 1, c, 0.0});
+        done = true;
+      }
+  ASSERT_TRUE(done) << "no entry to move";
+  Eigen::SparseMatrix<double> D(60, 60);
+  D.setFromTriplets(moved.begin(), moved.end());
+  D.makeCompressed();
+  ASSERT_EQ(D.nonZeros(), A.nonZeros());
+  expect_solver_error([&] { solver.factorize(D); }, "not the analysed one");
   const Eigen::SparseMatrix<double> C = random_spd(61, rng, 1.0);
   expect_solver_error([&] { solver.factorize(C); }, "61x61");
   expect_solver_error([&] { solver.solve(Eigen::VectorXd::Ones(59)); },

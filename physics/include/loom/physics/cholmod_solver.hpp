@@ -20,12 +20,15 @@ class CholmodSolver {
 
   // Symbolic analysis of A's pattern (square, compressed; the lower triangle is read). With
   // block > 1, A's rows and columns come in groups of `block` (a vertex's three coordinates) and
-  // the fill-reducing ordering is computed on the graph of the groups (faster, and the groups stay
-  // together). Throws SolverError when CHOLMOD fails or the size is not a multiple of block.
+  // the fill-reducing ordering is computed on the graph of the groups (faster; groups whose
+  // diagonal blocks are dense stay together). Either way the analysis orders A, then analyses the
+  // permuted copy that every factorisation uses (two CHOLMOD analyses per pattern). Throws
+  // SolverError when CHOLMOD fails or the size is not a multiple of block.
   void analyze(const Eigen::SparseMatrix<double>& A, int block = 1);
   bool analyzed() const;
   bool openmp() const;
-  // Numeric factorisation A = L Lᵀ with the analysed pattern. Returns -1 on success, else the
+  // Numeric factorisation A = L Lᵀ with the analysed pattern (another pattern is a SolverError).
+  // Returns -1 on success, else the
   // row of A (its own numbering) at which A was found not positive definite.
   long factorize(const Eigen::SparseMatrix<double>& A);
   // Solves A x = b with the last successful factorisation.

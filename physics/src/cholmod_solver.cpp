@@ -52,7 +52,6 @@ struct CholmodSolver::Impl {
   cholmod_factor* factor = nullptr;  // symbolic and numeric factor of P A Pᵀ, natural ordering
   bool openmp = false;
   int n = 0;
-  Eigen::Index source_nonzeros = -1;  // nonzeros of the analysed A, all stored entries
   std::vector<int> source_outer, source_inner;  // the analysed A's pattern, checked per step
   std::vector<int> perm;              // row k of P A Pᵀ is row perm[k] of A
   std::vector<int> col_start;         // lower triangle of P A Pᵀ, compressed columns
@@ -73,10 +72,10 @@ struct CholmodSolver::Impl {
   }
   // A view of Eigen's compressed column storage (no copy), lower triangle used.
   static cholmod_sparse view(const Eigen::SparseMatrix<double>& A) {
-    return view(A.rows(), A.nonZeros(), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), 1);
+    return view(A.rows(), A.nonZeros(), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr());
   }
-  static cholmod_sparse view(Eigen::Index n, Eigen::Index nnz, const int* p, const int* i, const double* x,
-                             int sorted) {
+  // Sorted compressed columns, lower triangle; x null: a pattern without values.
+  static cholmod_sparse view(Eigen::Index n, Eigen::Index nnz, const int* p, const int* i, const double* x) {
     cholmod_sparse s{};
     s.nrow = s.ncol = static_cast<std::size_t>(n);
     s.nzmax = static_cast<std::size_t>(nnz);
@@ -85,14 +84,14 @@ struct CholmodSolver::Impl {
     s.x = const_cast<double*>(x);
     s.stype = -1;
     s.itype = CHOLMOD_INT;
-    s.xtype = CHOLMOD_REAL;
+    s.xtype = x ? CHOLMOD_REAL : CHOLMOD_PATTERN;
     s.dtype = CHOLMOD_DOUBLE;
-    s.sorted = sorted;
+    s.sorted = 1;
     s.packed = 1;
     return s;
   }
   cholmod_sparse permuted() const {
-    return view(n, static_cast<Eigen::Index>(row.size()), col_start.data(), row.data(), value.data(), 1);
+    return view(n, static_cast<Eigen::Index>(row.size()), col_start.data(), row.data(), value.data());
   }
   void check(const char* what) const {
     if (common.status < CHOLMOD_OK)
@@ -144,8 +143,8 @@ struct CholmodSolver::Impl {
   // Nested dissection (METIS on the graph, constrained minimum degree inside, then CHOLMOD's
   // postorder): on cloth meshes it leaves 10-25% fewer flops than AMD (80x80 hanging sheet:
   // 7.0e8 against 9.1e8). With block > 1 (a vertex's three coordinates) the ordering is computed
-  // on the graph of the groups, with block² times fewer edges, and each group's rows are kept
-  // together; the final permutation is CHOLMOD's postorder of that one.
+  // on the graph of the groups, with block² times fewer edges, and expanded to each group's rows;
+  // the final permutation is CHOLMOD's postorder of that one.
   void order(const Eigen::SparseMatrix<double>& A, int block) {
     cholmod_sparse s = view(A);
     common.method[0].ordering = CHOLMOD_NESDIS;
@@ -156,17 +155,7 @@ struct CholmodSolver::Impl {
     std::vector<int> gp, gi;
     group_pattern(A, block, gp, gi);
     const int groups = n / block;
-    cholmod_sparse g{};
-    g.nrow = g.ncol = static_cast<std::size_t>(groups);
-    g.nzmax = gi.size();
-    g.p = gp.data();
-    g.i = gi.data();
-    g.stype = -1;
-    g.itype = CHOLMOD_INT;
-    g.xtype = CHOLMOD_PATTERN;
-    g.dtype = CHOLMOD_DOUBLE;
-    g.sorted = 1;
-    g.packed = 1;
+    cholmod_sparse g = view(groups, static_cast<Eigen::Index>(gi.size()), gp.data(), gi.data(), nullptr);
     const std::vector<int> group_perm = permutation_of(g, nullptr, "ordering");
     std::vector<int> expanded(static_cast<std::size_t>(n));
     for (int k = 0; k < groups; ++k)
@@ -235,7 +224,6 @@ void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
                       std::to_string(block));
   Impl& m = *impl_;
   m.free_factor();
-  m.source_nonzeros = -1;
   m.lnz = m.flops = 0;
   m.n = static_cast<int>(A.rows());
   const OpenMpSerial serial(!m.openmp);
@@ -244,7 +232,6 @@ void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
   m.analyze_permuted();
   m.source_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
   m.source_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
-  m.source_nonzeros = A.nonZeros();
 }
 
 bool CholmodSolver::analyzed() const { return impl_->factor != nullptr; }
@@ -253,11 +240,11 @@ bool CholmodSolver::openmp() const { return impl_->openmp; }
 long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   Impl& m = *impl_;
   if (!m.factor) throw SolverError("CHOLMOD: factorize before analyze");
-  if (!A.isCompressed() || A.rows() != m.n || A.cols() != m.n || A.nonZeros() != m.source_nonzeros)
+  if (!A.isCompressed() || A.rows() != m.n || A.cols() != m.n || A.nonZeros() != static_cast<Eigen::Index>(m.source_inner.size()))
     throw SolverError("CHOLMOD: the matrix is " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) + " with " +
                       std::to_string(A.nonZeros()) + " stored entries; the analysed pattern is " +
                       std::to_string(m.n) + "x" + std::to_string(m.n) + " with " +
-                      std::to_string(m.source_nonzeros));
+                      std::to_string(m.source_inner.size()));
   // the same count of entries in other places would gather values into the wrong slots
   if (!std::equal(m.source_outer.begin(), m.source_outer.end(), A.outerIndexPtr()) ||
       !std::equal(m.source_inner.begin(), m.source_inner.end(), A.innerIndexPtr()))

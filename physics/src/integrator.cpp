@@ -21,6 +21,8 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
+// Rows of the step's matrix per vertex (its three coordinates): the groups of the vertex ordering.
+constexpr int kRowsPerVertex = 3;
 std::string at_step(long step) { return "step " + std::to_string(step) + ": "; }
 
 void check_finite_state(const State& s, long step) {
@@ -213,7 +215,7 @@ void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs,
     cholmod_ = std::make_unique<CholmodSolver>(params_.cholmod_openmp);
   try {
     if (analysed_builds_ != matrix_.pattern_builds() || !cholmod_->analyzed()) {  // once per pattern
-      cholmod_->analyze(A, params_.cholmod_vertex_ordering ? 3 : 1);
+      cholmod_->analyze(A, params_.cholmod_vertex_ordering ? kRowsPerVertex : 1);
       analysed_builds_ = matrix_.pattern_builds();
     }
     const long bad = cholmod_->factorize(A);

@@ -51,6 +51,9 @@ struct CholmodSolver::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;  // symbolic and numeric factor of P A Pᵀ, natural ordering
   bool openmp = false;
+  bool tree = false;  // numeric factor and solves by `own` (CholmodSolver's constructor)
+  SupernodalOptions tree_options;
+  SupernodalCholesky own;
   int n = 0;
   std::vector<int> source_outer, source_inner;  // the analysed A's pattern, checked per step
   std::vector<int> perm;              // row k of P A Pᵀ is row perm[k] of A
@@ -70,9 +73,10 @@ struct CholmodSolver::Impl {
     if (factor) cholmod_free_factor(&factor, &common);
     cholmod_finish(&common);
   }
-  // A view of Eigen's compressed column storage (no copy), lower triangle used.
-  static cholmod_sparse view(const Eigen::SparseMatrix<double>& A) {
-    return view(A.rows(), A.nonZeros(), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr());
+  // A view of the pattern of Eigen's compressed column storage (no copy, no values: the
+  // analysis never reads them, so the caller may be writing them meanwhile), lower triangle used.
+  static cholmod_sparse pattern_view(const Eigen::SparseMatrix<double>& A) {
+    return view(A.rows(), A.nonZeros(), A.outerIndexPtr(), A.innerIndexPtr(), nullptr);
   }
   // Sorted compressed columns, lower triangle; x null: a pattern without values.
   static cholmod_sparse view(Eigen::Index n, Eigen::Index nnz, const int* p, const int* i, const double* x) {
@@ -146,7 +150,7 @@ struct CholmodSolver::Impl {
   // on the graph of the groups, with block² times fewer edges, and expanded to each group's rows;
   // the final permutation is CHOLMOD's postorder of that one.
   void order(const Eigen::SparseMatrix<double>& A, int block) {
-    cholmod_sparse s = view(A);
+    cholmod_sparse s = pattern_view(A);
     common.method[0].ordering = CHOLMOD_NESDIS;
     if (block == 1) {
       perm = permutation_of(s, nullptr, "ordering");
@@ -201,7 +205,7 @@ struct CholmodSolver::Impl {
   // The supernodal symbolic factorisation of P A Pᵀ under the natural ordering, unpostordered:
   // its elimination tree is already postordered by the ordering above.
   void analyze_permuted() {
-    cholmod_sparse s = permuted();
+    cholmod_sparse s = view(n, static_cast<Eigen::Index>(row.size()), col_start.data(), row.data(), nullptr);
     common.nmethods = 1;
     common.method[0].ordering = CHOLMOD_NATURAL;
     common.postorder = 0;
@@ -212,9 +216,27 @@ struct CholmodSolver::Impl {
     lnz = common.lnz;
     flops = common.fl;
   }
+  // CHOLMOD's supernodal symbolic factor as SupernodalCholesky's pattern.
+  void analyze_own() {
+    if (!factor->is_super) throw SolverError("CHOLMOD analysis gave a simplicial factor; the tree factorisation needs supernodes");
+    const auto* super = static_cast<const int*>(factor->super);
+    const auto* pi = static_cast<const int*>(factor->pi);
+    const auto* s = static_cast<const int*>(factor->s);
+    const std::size_t ns = factor->nsuper;
+    SupernodalPattern p;
+    p.n = n;
+    p.first_column.assign(super, super + ns + 1);
+    p.row_start.assign(pi, pi + ns + 1);
+    p.rows.assign(s, s + pi[ns]);
+    own.analyze(std::move(p), col_start.data(), row.data(), tree_options);
+  }
 };
 
-CholmodSolver::CholmodSolver(bool openmp) : impl_(std::make_unique<Impl>()) { impl_->openmp = openmp; }
+CholmodSolver::CholmodSolver(bool openmp, bool tree, const SupernodalOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->openmp = openmp;
+  impl_->tree = tree;
+  impl_->tree_options = options;
+}
 CholmodSolver::~CholmodSolver() = default;
 
 void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
@@ -230,12 +252,15 @@ void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
   m.order(A, block);
   m.build_permuted_pattern(A);
   m.analyze_permuted();
+  if (m.tree) m.analyze_own();
   m.source_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
   m.source_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
 }
 
 bool CholmodSolver::analyzed() const { return impl_->factor != nullptr; }
 bool CholmodSolver::openmp() const { return impl_->openmp; }
+bool CholmodSolver::tree() const { return impl_->tree; }
+const SupernodalOptions& CholmodSolver::tree_options() const { return impl_->tree_options; }
 
 long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   Impl& m = *impl_;
@@ -252,6 +277,10 @@ long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
                       "entries, other places)");
   const double* ax = A.valuePtr();
   core::parallel_for(m.value.size(), [&](std::size_t k) { m.value[k] = ax[m.source[k]]; }, kGatherChunk);
+  if (m.tree) {
+    const long k = m.own.factorize(m.value.data());  // column of the permuted matrix
+    return k < 0 ? -1 : m.perm[static_cast<std::size_t>(k)];
+  }
   cholmod_sparse s = m.permuted();
   {
     const OpenMpSerial serial(!m.openmp);
@@ -273,6 +302,12 @@ Eigen::VectorXd CholmodSolver::solve(const Eigen::VectorXd& b) const {
                       std::to_string(m.n));
   Eigen::VectorXd pb(m.n);
   for (int k = 0; k < m.n; ++k) pb[k] = b[m.perm[static_cast<std::size_t>(k)]];
+  Eigen::VectorXd out(m.n);
+  if (m.tree) {
+    m.own.solve_in_place(pb.data());
+    for (int k = 0; k < m.n; ++k) out[m.perm[static_cast<std::size_t>(k)]] = pb[k];
+    return out;
+  }
   cholmod_dense d{};
   d.nrow = static_cast<std::size_t>(m.n);
   d.ncol = 1;
@@ -289,7 +324,6 @@ Eigen::VectorXd CholmodSolver::solve(const Eigen::VectorXd& b) const {
   m.check("solve");
   if (!x) throw SolverError("CHOLMOD solve failed");
   const double* px = static_cast<const double*>(x->x);
-  Eigen::VectorXd out(m.n);
   for (int k = 0; k < m.n; ++k) out[m.perm[static_cast<std::size_t>(k)]] = px[k];
   cholmod_free_dense(&x, &impl_->common);
   return out;

@@ -16,6 +16,7 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/integrator.hpp"
+#include "loom/physics/sparse_product.hpp"
 
 namespace loom::physics {
 
@@ -54,7 +55,7 @@ void Integrator::iterate_contact(const State& state, const StepInputs& in, const
       throw SolverError("step " + std::to_string(in.step_index) + ": contact iteration " + std::to_string(it) + ": " +
                         e.what());
     }
-    r = A * u - rhs + (b_c - A_c * u) - dt * f.force;
+    r = symmetric_times(A, u) - rhs + (b_c - symmetric_times(A_c, u)) - dt * f.force;
     double size = 0;
     for (int i = 0; i < n; ++i) {
       if (fixed[i] || !(state.mass[i] > 0)) {

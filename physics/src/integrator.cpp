@@ -10,6 +10,7 @@
 #include "loom/core/errors.hpp"
 #include "loom/core/format.hpp"
 #include "loom/physics/cholmod_solver.hpp"
+#include "loom/physics/sparse_product.hpp"
 #include "loom/physics/multigrid.hpp"
 #include "loom/physics/nested_dissection.hpp"
 #include "loom/physics/strain_limiting.hpp"
@@ -208,16 +209,32 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
   rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
 }
 
+void Integrator::prepare_cholmod(const StepInputs& in) {
+  const Eigen::SparseMatrix<double>& A = matrix_.matrix();
+  const bool tree = params_.cholmod_numeric == CholmodNumeric::Tree;
+  SupernodalOptions options;
+  options.min_task_flops = params_.tree_task_flops;
+  options.heavy_supernode_flops = params_.tree_heavy_supernode_flops;
+  if (!cholmod_ || cholmod_->openmp() != params_.cholmod_openmp || cholmod_->tree() != tree ||
+      cholmod_->tree_options().min_task_flops != options.min_task_flops ||
+      cholmod_->tree_options().heavy_supernode_flops != options.heavy_supernode_flops)
+    cholmod_ = std::make_unique<CholmodSolver>(params_.cholmod_openmp, tree, options);
+  if (analysed_builds_ == matrix_.pattern_builds() && cholmod_->analyzed()) return;  // once per pattern
+  try {
+    analysed_builds_ = -1;
+    cholmod_->analyze(A, params_.cholmod_vertex_ordering ? kRowsPerVertex : 1);
+    analysed_builds_ = matrix_.pattern_builds();
+  } catch (const SolverError& e) {
+    const std::string what = e.what();
+    throw SolverError(what.rfind("step ", 0) == 0 ? what : at_step(in.step_index) + what);
+  }
+}
+
 void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep) {
   Eigen::SparseMatrix<double>& A = matrix_.matrix();
   if (!A.isCompressed()) A.makeCompressed();
-  if (!cholmod_ || cholmod_->openmp() != params_.cholmod_openmp)
-    cholmod_ = std::make_unique<CholmodSolver>(params_.cholmod_openmp);
+  prepare_cholmod(in);
   try {
-    if (analysed_builds_ != matrix_.pattern_builds() || !cholmod_->analyzed()) {  // once per pattern
-      cholmod_->analyze(A, params_.cholmod_vertex_ordering ? kRowsPerVertex : 1);
-      analysed_builds_ = matrix_.pattern_builds();
-    }
     const long bad = cholmod_->factorize(A);
     if (bad >= 0)
       throw SolverError(at_step(in.step_index) + "singular system matrix: not positive definite at vertex " +
@@ -228,7 +245,7 @@ void Integrator::solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs,
     const std::string what = e.what();
     throw SolverError(what.rfind("step ", 0) == 0 ? what : at_step(in.step_index) + what);
   }
-  rep.linear_residual = rhs.norm() > 0 ? (A * dv - rhs).norm() / rhs.norm() : 0.0;
+  rep.linear_residual = rhs.norm() > 0 ? (symmetric_times(A, dv) - rhs).norm() / rhs.norm() : 0.0;
 }
 
 Eigen::VectorXd Integrator::solve_again(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs) {

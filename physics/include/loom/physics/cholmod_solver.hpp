@@ -7,13 +7,17 @@
 
 #include <Eigen/Sparse>
 
+#include "loom/physics/supernodal_cholesky.hpp"
+
 namespace loom::physics {
 
 class CholmodSolver {
  public:
   // openmp false: CHOLMOD's OpenMP parallel regions run on the calling thread (the OpenMP
   // max-active-levels setting is 0 during each call and restored after it).
-  explicit CholmodSolver(bool openmp = false);
+  // tree: the numeric factorisation and the solves are SupernodalCholesky's (parallel over the
+  // supernodal tree, cut into tasks as `options` say) on CHOLMOD's analysis.
+  explicit CholmodSolver(bool openmp = false, bool tree = false, const SupernodalOptions& options = {});
   ~CholmodSolver();
   CholmodSolver(const CholmodSolver&) = delete;
   CholmodSolver& operator=(const CholmodSolver&) = delete;
@@ -22,11 +26,14 @@ class CholmodSolver {
   // block > 1, A's rows and columns come in groups of `block` (a vertex's three coordinates) and
   // the fill-reducing ordering is computed on the graph of the groups (faster; groups whose
   // diagonal blocks are dense stay together). Either way the analysis orders A, then analyses the
-  // permuted copy that every factorisation uses (two CHOLMOD analyses per pattern). Throws
-  // SolverError when CHOLMOD fails or the size is not a multiple of block.
+  // permuted copy that every factorisation uses (two CHOLMOD analyses per pattern). Only A's
+  // pattern is read, never its values, so another thread may be assembling them meanwhile.
+  // Throws SolverError when CHOLMOD fails or the size is not a multiple of block.
   void analyze(const Eigen::SparseMatrix<double>& A, int block = 1);
   bool analyzed() const;
   bool openmp() const;
+  bool tree() const;
+  const SupernodalOptions& tree_options() const;
   // Numeric factorisation A = L Lᵀ with the analysed pattern (another pattern is a SolverError).
   // Returns -1 on success, else the
   // row of A (its own numbering) at which A was found not positive definite.

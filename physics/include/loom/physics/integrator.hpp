@@ -67,6 +67,9 @@ class Integrator {
   void solve_direct(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs,
                     Eigen::VectorXd& dv, StepReport& rep);
   void solve_cholmod(const StepInputs& in, const Eigen::VectorXd& rhs, Eigen::VectorXd& dv, StepReport& rep);
+  // linear_solver cholmod: the solver for the current parameters and, once per pattern, its
+  // symbolic analysis.
+  void prepare_cholmod(const StepInputs& in);
   // Solves the step's system again for another right-hand side, reusing its factorisation.
   Eigen::VectorXd solve_again(const State& state, const StepInputs& in, const Eigen::VectorXd& rhs);
   // The contact iterations (IntegratorParams::contact_iterations) on dv; `opt` are the step's

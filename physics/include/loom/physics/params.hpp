@@ -60,6 +60,11 @@ struct MultigridParams {
   bool rotations = true;            // near-nullspace: 3 rigid rotations besides the 3 translations
 };
 enum class FillOrdering { NestedDissection, Amd };
+// Who computes the numeric factor and the solves of linear_solver cholmod, on CHOLMOD's symbolic
+// analysis: cholmod (its supernodal routines, on the serial BLAS, one thread) or tree
+// (SupernodalCholesky: left-looking, in parallel over the supernodal elimination tree, Eigen's
+// dense kernels; the same factor for any thread count, not bit-identical to CHOLMOD's).
+enum class CholmodNumeric { Cholmod, Tree };
 struct IntegratorParams {
   LinearSolver linear_solver = LinearSolver::Cholmod;
   FillOrdering ordering = FillOrdering::NestedDissection;  // of the Cholesky factorisation
@@ -78,6 +83,16 @@ struct IntegratorParams {
   // rounding and so the trajectory; on for meshes of tens of thousands of vertices
   // (docs/SCENES.md, Performance).
   bool cholmod_vertex_ordering = false;
+  // tree by default: on the implicit step's matrices it factorises in 0.33-0.45x CHOLMOD's time
+  // on 2 cores (6,912 to 98,283 rows; bench/physics_factorise_bench.cpp, docs/SCENES.md).
+  CholmodNumeric cholmod_numeric = CholmodNumeric::Tree;
+  // cholmod_numeric tree, how its work is cut into tasks (the factor does not depend on either):
+  // subtrees of the supernodal tree with fewer flops than tree_task_flops run as one task (a task
+  // costs about a microsecond to schedule; 2e5 flops take tens of them), and a supernode of at
+  // least tree_heavy_supernode_flops cuts its columns into chunks that run in parallel (the top
+  // separators, where the tree has no parallelism left).
+  double tree_task_flops = 2e5;
+  double tree_heavy_supernode_flops = 4e6;
   double cg_tolerance = 1e-8;      // relative residual
   int cg_max_iterations = 1000;
   CgPreconditioner cg_preconditioner = CgPreconditioner::IncompleteCholesky;
@@ -206,6 +221,13 @@ void visit(V& v, IntegratorParams& p) {
   v.field("cholmod_vertex_ordering", p.cholmod_vertex_ordering,
           "compute CHOLMOD's fill-reducing ordering on the vertex graph (a vertex's three rows together; "
           "a sixth of the analysis time) instead of the scalar graph");
+  v.choice("cholmod_numeric", p.cholmod_numeric, {{"cholmod", CholmodNumeric::Cholmod}, {"tree", CholmodNumeric::Tree}},
+           "numeric factorisation and solves on CHOLMOD's analysis: CHOLMOD's own (one thread) or Loom's, in "
+           "parallel over the supernodal tree");
+  v.field("tree_task_flops", p.tree_task_flops, core::Range::positive(), "flops",
+          "cholmod_numeric tree: subtrees lighter than this run as one task");
+  v.field("tree_heavy_supernode_flops", p.tree_heavy_supernode_flops, core::Range::positive(), "flops",
+          "cholmod_numeric tree: supernodes at least this heavy split their columns into parallel chunks");
   v.field("cg_tolerance", p.cg_tolerance, core::Range::positive(), "", "CG relative residual");
   v.field("cg_max_iterations", p.cg_max_iterations, core::Range::at_least(1), "", "CG iteration cap");
   v.choice("cg_preconditioner", p.cg_preconditioner,

@@ -17,6 +17,7 @@ namespace loom::physics::collision {
 namespace {
 
 constexpr int kLeafSize = 4;  // primitives per leaf
+constexpr std::size_t kBoxChunk = 2048;  // boxes per chunk of the parallel box updates (a few ns each)
 
 }  // namespace
 
@@ -162,36 +163,47 @@ void SweptMesh::update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, dou
     throw Error("swept mesh: positions must be " + std::to_string(vertex_count_) + " x 3");
   if (!(padding >= 0)) throw Error("swept mesh: padding must be >= 0");
   vertex_boxes_.resize(vertex_count_);
-  for (int v = 0; v < vertex_count_; ++v) {
-    Aabb& b = vertex_boxes_[v];
-    b.lo = x0.row(v).transpose().cwiseMin(x1.row(v).transpose());
-    b.hi = x0.row(v).transpose().cwiseMax(x1.row(v).transpose());
-    if (!b.lo.allFinite() || !b.hi.allFinite()) throw Error("swept mesh: vertex " + std::to_string(v) + " is not finite");
-    if (padding > 0)
-      for (int c = 0; c < 3; ++c)  // rounded outwards, so the padding is never short
-        b.lo[c] = std::nextafter(b.lo[c] - padding, -HUGE_VAL), b.hi[c] = std::nextafter(b.hi[c] + padding, HUGE_VAL);
-  }
+  core::parallel_for(
+      static_cast<std::size_t>(vertex_count_),
+      [&](std::size_t v) {
+        Aabb& b = vertex_boxes_[v];
+        const auto i = static_cast<Eigen::Index>(v);
+        b.lo = x0.row(i).transpose().cwiseMin(x1.row(i).transpose());
+        b.hi = x0.row(i).transpose().cwiseMax(x1.row(i).transpose());
+        if (!b.lo.allFinite() || !b.hi.allFinite()) throw Error("swept mesh: vertex " + std::to_string(v) + " is not finite");
+        if (padding > 0)
+          for (int c = 0; c < 3; ++c)  // rounded outwards, so the padding is never short
+            b.lo[c] = std::nextafter(b.lo[c] - padding, -HUGE_VAL), b.hi[c] = std::nextafter(b.hi[c] + padding, HUGE_VAL);
+      },
+      kBoxChunk);
   edge_boxes_.resize(edges_.size());
-  for (std::size_t e = 0; e < edges_.size(); ++e) {
-    edge_boxes_[e] = vertex_boxes_[edges_[e][0]];
-    edge_boxes_[e].expand(vertex_boxes_[edges_[e][1]]);
-  }
+  core::parallel_for(
+      edges_.size(),
+      [&](std::size_t e) {
+        edge_boxes_[e] = vertex_boxes_[edges_[e][0]];
+        edge_boxes_[e].expand(vertex_boxes_[edges_[e][1]]);
+      },
+      kBoxChunk);
   face_boxes_.resize(faces_.rows());
-  for (int f = 0; f < faces_.rows(); ++f) {
-    face_boxes_[f] = vertex_boxes_[faces_(f, 0)];
-    face_boxes_[f].expand(vertex_boxes_[faces_(f, 1)]);
-    face_boxes_[f].expand(vertex_boxes_[faces_(f, 2)]);
-  }
+  core::parallel_for(
+      static_cast<std::size_t>(faces_.rows()),
+      [&](std::size_t f) {
+        const auto i = static_cast<Eigen::Index>(f);
+        face_boxes_[f] = vertex_boxes_[faces_(i, 0)];
+        face_boxes_[f].expand(vertex_boxes_[faces_(i, 1)]);
+        face_boxes_[f].expand(vertex_boxes_[faces_(i, 2)]);
+      },
+      kBoxChunk);
   refit_trees();
 }
 
 void SweptMesh::refit_trees() {
-  if (!built_) {
-    vertex_bvh_.build(vertex_boxes_), edge_bvh_.build(edge_boxes_), face_bvh_.build(face_boxes_);
-    built_ = true;
-  } else {
-    vertex_bvh_.refit(vertex_boxes_), edge_bvh_.refit(edge_boxes_), face_bvh_.refit(face_boxes_);
-  }
+  // the three trees are independent: built or refitted at once
+  Bvh* trees[] = {&vertex_bvh_, &edge_bvh_, &face_bvh_};
+  const std::vector<Aabb>* boxes[] = {&vertex_boxes_, &edge_boxes_, &face_boxes_};
+  const bool build = !built_;
+  core::parallel_for(3, [&](std::size_t t) { build ? trees[t]->build(*boxes[t]) : trees[t]->refit(*boxes[t]); }, 1);
+  built_ = true;
 }
 
 namespace {

@@ -106,16 +106,25 @@ int block_slot(const Eigen::SparseMatrix<double>& A, int i, int j, int c) {
   return (it != inner + end && *it == 3 * i) ? static_cast<int>(it - inner) : -1;
 }
 
-// Adds s * B to the block (i, j) when it is in the pattern; returns whether it was.
-bool add_if_in_pattern(SystemMatrix& M, int i, int j, double s, const Eigen::Matrix3d& B) {
-  Eigen::SparseMatrix<double>& A = M.matrix();
-  if (block_slot(A, i, j, 0) < 0) return false;
-  for (int c = 0; c < 3; ++c) {
-    const int slot = block_slot(A, i, j, c);
-    assert(slot >= 0 && A.innerIndexPtr()[slot + 2] == 3 * i + 2);
-    for (int r = 0; r < 3; ++r) A.valuePtr()[slot + r] += s * B(r, c);
-  }
-  return true;
+// The value slots of a pair's blocks (a, b) between two of its cloth vertices: entry
+// (3 v[a], 3 v[b] + c) for c = 0..2, or -1 when the block is not in the fixed pattern (or is
+// not between two distinct cloth vertices). Looked up for all pairs in parallel before the
+// pairs' terms are added in order.
+using PairSlots = std::array<std::array<int, 3>, 16>;
+PairSlots pair_slots(const Eigen::SparseMatrix<double>& A, const std::array<int, 4>& v, int n) {
+  PairSlots out;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      std::array<int, 3>& slot = out[4 * a + b];
+      slot.fill(-1);
+      if (v[a] < 0 || v[b] < 0 || v[a] >= n || v[b] >= n || v[a] == v[b]) continue;  // out of range: refused later
+      if (block_slot(A, v[a], v[b], 0) < 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        slot[c] = block_slot(A, v[a], v[b], c);
+        assert(slot[c] >= 0 && A.innerIndexPtr()[slot[c] + 2] == 3 * v[a] + 2);
+      }
+    }
+  return out;
 }
 
 // Adds scale * c (w ⊗ P)(w ⊗ P)ᵀ over a pair's cloth participants, P = nnᵀ (repulsion) or
@@ -124,16 +133,24 @@ bool add_if_in_pattern(SystemMatrix& M, int i, int j, double s, const Eigen::Mat
 // |c w_a w_b| P on both diagonal blocks a and b: the difference, |β| [[1, -sgn β], [-sgn β, 1]] ⊗ P,
 // is PSD, so the result stays symmetric PSD (a diagonal-dominance correction of the dropped
 // coupling) and the pattern never changes.
-void add_pair_blocks(SystemMatrix& M, const std::array<int, 4>& v, const std::array<double, 4>& w, double c,
-                     const Eigen::Matrix3d& P, double scale) {
+void add_pair_blocks(SystemMatrix& M, const PairSlots& slots, const std::array<int, 4>& v, const std::array<double, 4>& w,
+                     double c, const Eigen::Matrix3d& P, double scale) {
+  double* value = M.matrix().valuePtr();
   for (int a = 0; a < 4; ++a) {
     if (v[a] < 0) continue;
     for (int b = 0; b < 4; ++b) {
       if (v[b] < 0) continue;
       const double beta = c * w[a] * w[b];
-      if (v[a] == v[b]) M.add_diagonal_block(v[a], scale * beta, P);
-      else if (!add_if_in_pattern(M, v[a], v[b], scale * beta, P))
+      const std::array<int, 3>& slot = slots[4 * a + b];
+      if (v[a] == v[b]) {
+        M.add_diagonal_block(v[a], scale * beta, P);
+      } else if (slot[0] >= 0) {
+        const double s = scale * beta;
+        for (int col = 0; col < 3; ++col)
+          for (int r = 0; r < 3; ++r) value[slot[col] + r] += s * P(r, col);
+      } else {
         M.add_diagonal_block(v[a], scale * std::abs(beta), P);
+      }
     }
   }
 }
@@ -317,6 +334,11 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     MatX3 predicted;
     if (predictor) predicted = s.x + opt.contact_predictor_dt * s.v;
     const MatX3& xc = predictor ? predicted : s.x;
+    std::vector<PairSlots> slots;
+    if (matrix)
+      slots = core::parallel_collect<PairSlots>(ext.repulsion_pairs.size(), [&](std::size_t j, std::vector<PairSlots>& o) {
+        o.push_back(pair_slots(matrix->matrix(), ext.repulsion_pairs[j].cloth, n));
+      });
     for (std::size_t j = 0; j < ext.repulsion_pairs.size(); ++j) {
       const response::RepulsionPair& p = ext.repulsion_pairs[j];
       for (int a = 0; a < 4; ++a)
@@ -335,7 +357,7 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
         out.repulsion_energy += W;
         const double c = k * viol / d;
         const Eigen::Matrix3d N = p.n * p.n.transpose();
-        if (matrix) add_pair_blocks(*matrix, p.cloth, p.w, c, N, opt.repulsion_scale);
+        if (matrix) add_pair_blocks(*matrix, slots[j], p.cloth, p.w, c, N, opt.repulsion_scale);
         if (want_hv && opt.repulsion_hv_scale != 0.0 && !predictor) {
           // the exact product H v over the cloth participants (not the pattern-treated matrix).
           // The obstacle's part of the separation is already its end-of-step value (`fixed`),
@@ -355,7 +377,7 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
         const Eigen::Vector3d ft = -c * (T * pair_velocity(p, s));
         for (int a = 0; a < 4; ++a)
           if (p.cloth[a] >= 0) out.force.segment<3>(3 * p.cloth[a]) += p.w[a] * ft;
-        if (matrix && opt.friction_scale != 0.0) add_pair_blocks(*matrix, p.cloth, p.w, c, T, opt.friction_scale);
+        if (matrix && opt.friction_scale != 0.0) add_pair_blocks(*matrix, slots[j], p.cloth, p.w, c, T, opt.friction_scale);
       }
     }
   }

@@ -31,6 +31,8 @@ void Integrator::iterate_contact(const State& state, const StepInputs& in, const
   oc.terms = EnergyTerms{false, false, false, false, false, true, true};
   oc.mass_scale = 0.0;
   AssemblyResult model;
+  // the step matrix's pattern, slots and corners, copied rather than built again after a remesh
+  if (!contact_matrix_.matches(state)) contact_matrix_ = matrix_;
   assemble(state, in.forces, oc, &contact_matrix_, model);
   if (model.active_repulsion_pairs == 0) return;  // no pair can act: the step is exact already
   const Eigen::VectorXd b_c = dt * (model.force - model.hv);

@@ -20,18 +20,22 @@ void run_chunks(std::size_t chunks, const std::function<void(std::size_t)>& body
   std::vector<std::exception_ptr> failure(chunks);
   // One task per chunk at most (grain 1, simple partitioner): the chunks are the unit of work,
   // whatever thread runs them.
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, chunks, 1),
-      [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t k = r.begin(); k != r.end(); ++k) {
-          try {
-            body(k);
-          } catch (...) {
-            failure[k] = std::current_exception();
+  // Isolated: a thread waiting for this loop's chunks takes no unrelated task meanwhile (a loop
+  // nested in a task of a task tree would otherwise wait behind a whole subtree).
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, chunks, 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t k = r.begin(); k != r.end(); ++k) {
+            try {
+              body(k);
+            } catch (...) {
+              failure[k] = std::current_exception();
+            }
           }
-        }
-      },
-      tbb::simple_partitioner());
+        },
+        tbb::simple_partitioner());
+  });
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
 }

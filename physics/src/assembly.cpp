@@ -334,20 +334,27 @@ void assemble(const State& s, const ExternalForces& ext, const AssemblyOptions& 
     MatX3 predicted;
     if (predictor) predicted = s.x + opt.contact_predictor_dt * s.v;
     const MatX3& xc = predictor ? predicted : s.x;
-    std::vector<PairSlots> slots;
-    if (matrix)
-      slots = core::parallel_collect<PairSlots>(ext.repulsion_pairs.size(), [&](std::size_t j, std::vector<PairSlots>& o) {
-        o.push_back(pair_slots(matrix->matrix(), ext.repulsion_pairs[j].cloth, n));
-      });
-    for (std::size_t j = 0; j < ext.repulsion_pairs.size(); ++j) {
+    // In parallel: each pair's violation at xc and, for the active ones, their block slots;
+    // then the terms are added pair by pair in order.
+    const std::size_t pairs = ext.repulsion_pairs.size();
+    std::vector<double> violation(pairs, 0.0);
+    std::vector<PairSlots> slots(matrix ? pairs : 0);
+    core::parallel_for(pairs, [&](std::size_t j) {
+      const response::RepulsionPair& p = ext.repulsion_pairs[j];
+      for (int a = 0; a < 4; ++a)
+        if (p.cloth[a] >= n) return;  // refused below
+      double sep = p.fixed;
+      for (int a = 0; a < 4; ++a)
+        if (p.cloth[a] >= 0) sep += p.w[a] * p.n.dot(xc.row(p.cloth[a]).transpose());
+      violation[j] = std::max(d - sep, 0.0);
+      if (matrix && violation[j] > 0.0) slots[j] = pair_slots(matrix->matrix(), p.cloth, n);
+    });
+    for (std::size_t j = 0; j < pairs; ++j) {
       const response::RepulsionPair& p = ext.repulsion_pairs[j];
       for (int a = 0; a < 4; ++a)
         if (p.cloth[a] >= n) throw SolverError("repulsion pair " + std::to_string(j) + " names vertex " +
                                                std::to_string(p.cloth[a]) + " of " + std::to_string(n));
-      double sep = p.fixed;
-      for (int a = 0; a < 4; ++a)
-        if (p.cloth[a] >= 0) sep += p.w[a] * p.n.dot(xc.row(p.cloth[a]).transpose());
-      const double viol = std::max(d - sep, 0.0);
+      const double viol = violation[j];
       if (viol <= 0.0) continue;
       ++out.active_repulsion_pairs;
       if (opt.terms.repulsion) {

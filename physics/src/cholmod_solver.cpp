@@ -219,6 +219,8 @@ struct CholmodSolver::Impl {
   // CHOLMOD's supernodal symbolic factor as SupernodalCholesky's pattern.
   void analyze_own() {
     if (!factor->is_super) throw SolverError("CHOLMOD analysis gave a simplicial factor; the tree factorisation needs supernodes");
+    if (factor->ordering != CHOLMOD_NATURAL)  // the copy is already permuted: its rows are L's
+      throw SolverError("CHOLMOD analysis of the permuted copy did not keep its natural ordering");
     const auto* super = static_cast<const int*>(factor->super);
     const auto* pi = static_cast<const int*>(factor->pi);
     const auto* s = static_cast<const int*>(factor->s);
@@ -252,7 +254,14 @@ void CholmodSolver::analyze(const Eigen::SparseMatrix<double>& A, int block) {
   m.order(A, block);
   m.build_permuted_pattern(A);
   m.analyze_permuted();
-  if (m.tree) m.analyze_own();
+  if (m.tree) {
+    try {
+      m.analyze_own();
+    } catch (...) {
+      m.free_factor();  // not analysed: no stale pattern may be factorised
+      throw;
+    }
+  }
   m.source_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
   m.source_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
 }
@@ -261,6 +270,9 @@ bool CholmodSolver::analyzed() const { return impl_->factor != nullptr; }
 bool CholmodSolver::openmp() const { return impl_->openmp; }
 bool CholmodSolver::tree() const { return impl_->tree; }
 const SupernodalOptions& CholmodSolver::tree_options() const { return impl_->tree_options; }
+const SupernodalCholesky* CholmodSolver::tree_factor() const {
+  return impl_->tree && impl_->factor && impl_->own.analyzed() ? &impl_->own : nullptr;
+}
 
 long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   Impl& m = *impl_;

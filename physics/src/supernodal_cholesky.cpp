@@ -4,6 +4,7 @@
 #include "loom/physics/supernodal_cholesky.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <utility>
@@ -100,7 +101,7 @@ void SupernodalCholesky::analyze(SupernodalPattern pattern, const int* a_col_sta
           bad_pattern("supernode " + std::to_string(up.d) + " has row " + std::to_string(p.rows[dr0 + i]) +
                       ", which its ancestor " + std::to_string(s) + " lacks");
     }
-    weight[s] += nc * (nc + 1.0) * (2.0 * nc + 1.0) / 6.0 + (nr - nc) * nc * static_cast<double>(nc);
+    weight[s] += nc * (nc + 1.0) * (2.0 * nc + 1.0) / 6.0 + static_cast<double>(nr - nc) * nc * nc;
     flops_ += weight[s];
   }
   // Where each entry of A goes.
@@ -179,7 +180,9 @@ bool SupernodalCholesky::factor_supernode(int s, const double* a_value) {
     double* panel = block + static_cast<std::size_t>(jb) * nr + jb;
     using Strided = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
     Strided D(panel, bw, bw, Eigen::OuterStride<>(nr));
-    const Eigen::Index bad = Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(D);
+    Eigen::Index bad = Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(D);
+    for (Eigen::Index k = 0; k < bw && bad < 0; ++k)  // Eigen refuses x <= 0; a NaN pivot passes it
+      if (!std::isfinite(D(k, k))) bad = k;
     if (bad >= 0) {
       bad_column_[s] = c0 + jb + static_cast<long>(bad);
       return false;
@@ -194,6 +197,13 @@ bool SupernodalCholesky::factor_supernode(int s, const double* a_value) {
     });
   }
   return true;
+}
+
+int SupernodalCholesky::chunked_supernodes() const {
+  int count = 0;
+  for (int s = 0; s < supernodes(); ++s)
+    count += weight_[s] >= heavy_flops_ && pattern_.first_column[s + 1] - pattern_.first_column[s] > kColumnChunk;
+  return count;
 }
 
 long SupernodalCholesky::factorize(const double* a_value) {

@@ -5,6 +5,7 @@
 // pattern that is not a supernodal factor of the matrix, naming the supernode or entry.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -95,7 +96,12 @@ TEST(SupernodalCholesky, SolvesAsCholmodDoesAndRefactorsWithTheSameAnalysis) {
     cholmod.analyze(A);
     tree.analyze(A);
     EXPECT_TRUE(tree.tree());
-    EXPECT_EQ(tree.factor_nonzeros(), cholmod.factor_nonzeros());
+    ASSERT_NE(tree.tree_factor(), nullptr);
+    EXPECT_EQ(cholmod.tree_factor(), nullptr);
+    // the stored lower triangle holds the exact nonzeros and the zeros of relaxed supernodes
+    EXPECT_GE(tree.tree_factor()->factor_nonzeros(), cholmod.factor_nonzeros());
+    EXPECT_LE(tree.tree_factor()->factor_nonzeros(), 2.0 * cholmod.factor_nonzeros());
+    EXPECT_GT(tree.tree_factor()->tasks(), 1);
     for (int round = 0; round < 3; ++round) {
       for (Eigen::Index k = 0; k < A.nonZeros(); ++k) A.valuePtr()[k] *= 1.0 + 0.1 * round;
       ASSERT_EQ(cholmod.factorize(A), -1);
@@ -127,6 +133,15 @@ TEST(SupernodalCholesky, GivesTheSameSolutionBitForBitForAnyThreadsAndTaskGroupi
       options.heavy_supernode_flops = heavy_flops;
       CholmodSolver tree(false, true, options);
       tree.analyze(A);
+      if (task_flops < 1) {
+        EXPECT_EQ(tree.tree_factor()->tasks(), tree.tree_factor()->supernodes());
+      }
+      if (task_flops > 1e14) {
+        EXPECT_EQ(tree.tree_factor()->tasks(), 1);
+      }
+      if (heavy_flops < 1e4) {
+        EXPECT_GT(tree.tree_factor()->chunked_supernodes(), 0);  // the chunked path runs
+      }
       ASSERT_EQ(tree.factorize(A), -1);
       const Eigen::VectorXd x = tree.solve(b);
       if (reference.size() == 0) {
@@ -144,16 +159,38 @@ TEST(SupernodalCholesky, NamesTheRowCholmodNamesForANonPositivePivot) {
   const auto seed = loom::test::test_seed(63);
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
+  SupernodalOptions chunked;
+  chunked.heavy_supernode_flops = 1e3;  // failures inside column-chunked supernodes too
   for (const int row : {0, 17, 401, 2699}) {
     Eigen::SparseMatrix<double> A = grid_matrix(30, rng);
+    const double kept = A.coeff(row, row);
     A.coeffRef(row, row) = -1e3;
-    CholmodSolver cholmod, tree(false, true);
+    CholmodSolver cholmod, tree(false, true, chunked);
     cholmod.analyze(A);
     tree.analyze(A);
     EXPECT_EQ(tree.factorize(A), cholmod.factorize(A)) << "row " << row;
     EXPECT_EQ(tree.factorize(A), row);
     expect_solver_error([&] { tree.solve(Eigen::VectorXd::Ones(A.rows())); }, "without a successful factorisation");
+    A.coeffRef(row, row) = std::nan("");  // a NaN pivot is not positive either
+    EXPECT_EQ(tree.factorize(A), row) << "NaN at row " << row;
+    A.coeffRef(row, row) = kept;  // and the same analysis factorises the repaired matrix
+    ASSERT_EQ(tree.factorize(A), -1);
+    const Eigen::VectorXd b = Eigen::VectorXd::Ones(A.rows());
+    EXPECT_LT((A * tree.solve(b) - b).norm(), 1e-12 * b.norm()) << "row " << row;
   }
+  // the last row is in the root supernode, past its first panel
+  Eigen::SparseMatrix<double> A = grid_matrix(30, rng);
+  CholmodSolver tree(false, true, chunked);
+  tree.analyze(A);
+  EXPECT_GT(tree.tree_factor()->chunked_supernodes(), 0);
+  // a 1 x 1 system
+  Eigen::SparseMatrix<double> one(1, 1);
+  one.insert(0, 0) = 4.0;
+  one.makeCompressed();
+  CholmodSolver single(false, true);
+  single.analyze(one);
+  ASSERT_EQ(single.factorize(one), -1);
+  EXPECT_EQ(single.solve(Eigen::VectorXd::Constant(1, 2.0))[0], 0.5);
 }
 
 // Hand-made patterns that are not supernodal factors of the matrix.
@@ -173,6 +210,9 @@ TEST(SupernodalCholesky, RefusesAPatternThatIsNotASupernodalFactorNamingWhere) {
   ok.analyze(pattern({0, 3}, {0, 3}, {0, 1, 2}), col_start, row);
   const double value[] = {4, 1, 1, 4, 1, 4};
   ASSERT_EQ(ok.factorize(value), -1);
+  EXPECT_EQ(ok.supernodes(), 1);
+  EXPECT_EQ(ok.tasks(), 1);
+  EXPECT_EQ(ok.factor_nonzeros(), 6.0);
   double x[] = {6, 6, 6};  // A (1, 1, 1)
   ok.solve_in_place(x);
   for (double xi : x) EXPECT_NEAR(xi, 1.0, 1e-14);

@@ -34,6 +34,8 @@ class CholmodSolver {
   bool openmp() const;
   bool tree() const;
   const SupernodalOptions& tree_options() const;
+  // The tree factorisation (tree on and analysed), else null.
+  const SupernodalCholesky* tree_factor() const;
   // Numeric factorisation A = L Lᵀ with the analysed pattern (another pattern is a SolverError).
   // Returns -1 on success, else the
   // row of A (its own numbering) at which A was found not positive definite.

@@ -54,14 +54,19 @@ class SupernodalCholesky {
   int size() const { return pattern_.n; }
   int supernodes() const { return static_cast<int>(pattern_.first_column.size()) - 1; }
   int tasks() const { return tree_.tasks(); }
+  // Supernodes whose columns are cut into more than one parallel chunk.
+  int chunked_supernodes() const;
+  // Entries of L's lower triangle as stored (with the explicit zeros of relaxed supernodes) and
+  // the flops of a factorisation.
   double factor_nonzeros() const { return lnz_; }
   double factor_flops() const { return flops_; }
 
   // Numeric factorisation with A's values (a_value[e] for the analysed entries). Returns -1, or
-  // the first column (in the pattern's order) of the lowest supernode whose diagonal block is not
-  // positive definite; the factor is then unusable.
+  // the column (in the pattern's order) whose pivot is not positive (or not a number) in the
+  // lowest failing supernode, the one a serial factorisation would stop at; the factor is then
+  // unusable until a factorisation succeeds.
   long factorize(const double* a_value);
-  // x <- A⁻¹ x with the last successful factorisation (x has n entries).
+  // x <- A⁻¹ x with the last factorisation, if it succeeded (x has n entries; else SolverError).
   void solve_in_place(double* x) const;
 
  private:

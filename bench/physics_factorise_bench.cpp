@@ -77,8 +77,8 @@ void BM_SolveCholmod(benchmark::State& st) { solve(st, false); }
 void BM_SolveTree(benchmark::State& st) { solve(st, true); }
 }  // namespace
 
-BENCHMARK(BM_AnalyseCholmod)->Arg(47)->Arg(99)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_AnalyseTree)->Arg(47)->Arg(99)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyseCholmod)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyseTree)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FactoriseCholmod)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FactoriseTree)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SolveCholmod)->Args({47, 0})->Args({99, 0})->Args({180, 0})->UseRealTime()->Unit(benchmark::kMillisecond);

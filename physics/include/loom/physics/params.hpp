@@ -83,8 +83,9 @@ struct IntegratorParams {
   // rounding and so the trajectory; on for meshes of tens of thousands of vertices
   // (docs/SCENES.md, Performance).
   bool cholmod_vertex_ordering = false;
-  // tree by default: on the implicit step's matrices it factorises in 0.33-0.45x CHOLMOD's time
-  // on 2 cores (6,912 to 98,283 rows; bench/physics_factorise_bench.cpp, docs/SCENES.md).
+  // tree by default: on the implicit step's matrices a factorisation and a solve take 0.33-0.52x
+  // CHOLMOD's time on 2 cores (6,912 to 98,283 rows; bench/physics_factorise_bench.cpp, table in
+  // docs/SCENES.md, Performance).
   CholmodNumeric cholmod_numeric = CholmodNumeric::Tree;
   // cholmod_numeric tree, how its work is cut into tasks (the factor does not depend on either):
   // subtrees of the supernodal tree with fewer flops than tree_task_flops run as one task (a task

@@ -17,31 +17,14 @@
 #include "loom/physics/integrator.hpp"
 #include "loom/physics/supernodal_cholesky.hpp"
 #include "sheet_support.hpp"
+#include "spd_support.hpp"
 #include "test_support.hpp"
 
 using namespace loom::physics;
+using loom::test::expect_solver_error;
+using loom::test::random_spd;
 
 namespace {
-// A random sparse SPD matrix, diagonally dominant; `couplings` random pairs per row.
-Eigen::SparseMatrix<double> random_spd(int n, std::mt19937_64& rng, int couplings) {
-  std::uniform_real_distribution<double> U(-1, 1);
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  std::vector<Eigen::Triplet<double>> t;
-  Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(n);
-  for (int k = 0; k < couplings * n; ++k) {
-    const int i = pick(rng), j = pick(rng);
-    if (i == j) continue;
-    const double v = U(rng);
-    t.push_back({i, j, v}), t.push_back({j, i, v});
-    row_sum[i] += std::abs(v), row_sum[j] += std::abs(v);
-  }
-  for (int i = 0; i < n; ++i) t.push_back({i, i, row_sum[i] + 0.5});
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
-  A.makeCompressed();
-  return A;
-}
-
 // A cloth-like matrix: a grid's 9-point stencil of 3x3 blocks (vertex i couples to its 8
 // neighbours), SPD by diagonal dominance.
 Eigen::SparseMatrix<double> grid_matrix(int side, std::mt19937_64& rng) {
@@ -71,15 +54,6 @@ Eigen::SparseMatrix<double> grid_matrix(int side, std::mt19937_64& rng) {
   return A;
 }
 
-template <class F>
-void expect_solver_error(F&& f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no SolverError; expected one naming \"" << part << "\"";
-  } catch (const loom::SolverError& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
-}
 }  // namespace
 
 TEST(SupernodalCholesky, SolvesAsCholmodDoesAndRefactorsWithTheSameAnalysis) {
@@ -87,7 +61,7 @@ TEST(SupernodalCholesky, SolvesAsCholmodDoesAndRefactorsWithTheSameAnalysis) {
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
   for (int shape = 0; shape < 3; ++shape) {
-    Eigen::SparseMatrix<double> A = shape == 0 ? random_spd(300, rng, 4) : shape == 1 ? random_spd(1500, rng, 4) : grid_matrix(30, rng);
+    Eigen::SparseMatrix<double> A = shape == 0 ? random_spd(300, rng, 0.5) : shape == 1 ? random_spd(1500, rng, 0.5) : grid_matrix(30, rng);
     const int n = static_cast<int>(A.rows());
     SupernodalOptions options;
     options.min_task_flops = 2e4;

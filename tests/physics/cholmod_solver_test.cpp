@@ -183,26 +183,31 @@ TEST(CholmodSolver, OrdersTheGraphOfGroupsOfRows) {
   expect_solver_error([&] { CholmodSolver().analyze(A, 0); }, "groups of 0");
 }
 
-// With either fill-reducing ordering (the scalar graph's or the vertex graph's).
+// With either fill-reducing ordering (the scalar graph's or the vertex graph's) and either
+// numeric factorisation (the default tree, or CHOLMOD's own).
 TEST(CholmodSolver, AgreesWithTheSimplicialLdltInTheIntegrator) {
-  for (const bool vertex_ordering : {false, true}) {
-    State a = loom::test::sheet_state(8, 8, 1.0, 1.0, Material{});
-    a.pinned[72] = a.pinned[80] = 1;
-    State b = a;
-    const MatX3 start = a.x;
-    IntegratorParams pa, pb;
-    pa.linear_solver = LinearSolver::Cholmod;
-    pa.cholmod_vertex_ordering = vertex_ordering;
-    pb.linear_solver = LinearSolver::Cholesky;
-    Integrator ia(pa), ib(pb);
-    StepInputs in;
-    in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
-    for (int k = 0; k < 20; ++k) {
-      in.step_index = k;
-      EXPECT_LT(ia.step(a, in).linear_residual, 1e-12);
-      ib.step(b, in);
+  EXPECT_EQ(IntegratorParams{}.cholmod_numeric, CholmodNumeric::Tree);  // the default
+  for (const CholmodNumeric numeric : {CholmodNumeric::Tree, CholmodNumeric::Cholmod})
+    for (const bool vertex_ordering : {false, true}) {
+      State a = loom::test::sheet_state(8, 8, 1.0, 1.0, Material{});
+      a.pinned[72] = a.pinned[80] = 1;
+      State b = a;
+      const MatX3 start = a.x;
+      IntegratorParams pa, pb;
+      pa.linear_solver = LinearSolver::Cholmod;
+      pa.cholmod_numeric = numeric;
+      pa.cholmod_vertex_ordering = vertex_ordering;
+      pb.linear_solver = LinearSolver::Cholesky;
+      Integrator ia(pa), ib(pb);
+      StepInputs in;
+      in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
+      for (int k = 0; k < 20; ++k) {
+        in.step_index = k;
+        EXPECT_LT(ia.step(a, in).linear_residual, 1e-12);
+        ib.step(b, in);
+      }
+      EXPECT_GT((a.x - start).norm(), 1e-3) << "nothing moved";
+      EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm())
+          << "vertex ordering " << vertex_ordering << " tree " << (numeric == CholmodNumeric::Tree);
     }
-    EXPECT_GT((a.x - start).norm(), 1e-3) << "nothing moved";
-    EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm()) << "vertex ordering " << vertex_ordering;
-  }
 }

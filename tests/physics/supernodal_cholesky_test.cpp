@@ -2,7 +2,8 @@
 // (CholmodSolver with tree on): it solves SPD systems as CHOLMOD does (to rounding), gives the
 // same solution bit for bit for 1, 2 and 3 threads and any task grouping, names the same row as
 // CHOLMOD for a non-positive pivot, refuses to solve without a factor, and refuses a symbolic
-// pattern that is not a supernodal factor of the matrix, naming the supernode or entry.
+// pattern that is not a supernodal factor of the matrix, naming the supernode or entry (the
+// integrator with it: CholmodSolver.AgreesWithTheSimplicialLdltInTheIntegrator).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,9 +15,7 @@
 
 #include "loom/core/errors.hpp"
 #include "loom/physics/cholmod_solver.hpp"
-#include "loom/physics/integrator.hpp"
 #include "loom/physics/supernodal_cholesky.hpp"
-#include "sheet_support.hpp"
 #include "spd_support.hpp"
 #include "test_support.hpp"
 
@@ -201,29 +200,4 @@ TEST(SupernodalCholesky, RefusesAPatternThatIsNotASupernodalFactorNamingWhere) {
       [&] { SupernodalCholesky().analyze(pattern({0, 1, 3}, {0, 2, 4}, {0, 1, 1, 2}), col_start, row); },
       "entry at row 2 of column 0");
   expect_solver_error([&] { SupernodalCholesky().factorize(value); }, "factorize before analyze");
-}
-
-// The integrator's default (cholmod_numeric tree) against CHOLMOD's own numeric factorisation
-// and against the simplicial LDLT: the same trajectory to rounding.
-TEST(SupernodalCholesky, AgreesWithCholmodAndTheSimplicialLdltInTheIntegrator) {
-  State a = loom::test::sheet_state(8, 8, 1.0, 1.0, Material{});
-  a.pinned[72] = a.pinned[80] = 1;
-  State b = a, c = a;
-  const MatX3 start = a.x;
-  IntegratorParams pa, pb, pc;
-  EXPECT_EQ(pa.cholmod_numeric, CholmodNumeric::Tree);  // the default
-  pb.linear_solver = LinearSolver::Cholesky;
-  pc.cholmod_numeric = CholmodNumeric::Cholmod;
-  Integrator ia(pa), ib(pb), ic(pc);
-  StepInputs in;
-  in.forces.gravity = Eigen::Vector3d(0, -9.8, 0);
-  for (int k = 0; k < 20; ++k) {
-    in.step_index = k;
-    EXPECT_LT(ia.step(a, in).linear_residual, 1e-12);
-    ib.step(b, in);
-    ic.step(c, in);
-  }
-  EXPECT_GT((a.x - start).norm(), 1e-3) << "nothing moved";
-  EXPECT_LT((a.x - b.x).norm(), 1e-10 * a.x.norm());
-  EXPECT_LT((a.x - c.x).norm(), 1e-10 * a.x.norm());
 }

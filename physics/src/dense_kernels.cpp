@@ -111,6 +111,11 @@ void multiply_abt(int m, int w, int k, const double* A, int lda, const double* B
   abt_portable(m, w, k, A, lda, B, ldb, C, ldc, subtract);
 }
 
+void multiply_abt_portable(int m, int w, int k, const double* A, int lda, const double* B, int ldb, double* C,
+                           int ldc, bool subtract) {
+  abt_portable(m, w, k, A, lda, B, ldb, C, ldc, subtract);
+}
+
 const char* multiply_abt_kernel() {
 #ifdef LOOM_HAVE_AVX2_KERNEL
   if (has_avx2_fma()) return "avx2_fma";

@@ -1,8 +1,9 @@
-// multiply_abt: C = A Bᵀ and C -= A Bᵀ on strided blocks agree with a plain triple loop to
-// rounding for every shape the register blocking cuts differently (rows and columns below,
-// at and above its 8 x 4 block, depth 0 and up to 70), leave C's entries outside the m x w block
-// alone, and give the same bits when the same entries are computed inside a larger block (the
-// supernodal factorisation's chunks rely on this).
+// multiply_abt (the AVX2 kernel where the processor has it) and the portable loop: C = A Bᵀ
+// and C -= A Bᵀ on strided blocks agree with a plain triple loop to rounding for every shape the
+// register blocking cuts differently (rows and columns below, at and above its 8 x 4 block, depth
+// 0 and up to 70), leave C's entries outside the m x w block alone, and give the same bits when
+// the same entries are computed inside a larger block (the supernodal factorisation's chunks
+// rely on this).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -31,7 +32,9 @@ TEST(DenseKernels, MultiplyAbtAgreesWithATripleLoopOnEveryBlockShape) {
           for (double& x : B) x = U(rng);
           for (double& x : C) x = U(rng);
           const std::vector<double> before = C;
+          std::vector<double> portable = C;
           multiply_abt(m, w, k, A.data(), lda, B.data(), ldb, C.data(), ldc, subtract);
+          loom::physics::multiply_abt_portable(m, w, k, A.data(), lda, B.data(), ldb, portable.data(), ldc, subtract);
           const std::string at = "m " + std::to_string(m) + " w " + std::to_string(w) + " k " + std::to_string(k) +
                                  (subtract ? " subtract" : "");
           for (int j = 0; j <= w; ++j)
@@ -45,6 +48,7 @@ TEST(DenseKernels, MultiplyAbtAgreesWithATripleLoopOnEveryBlockShape) {
               for (int p = 0; p < k; ++p) s += A[i + static_cast<std::size_t>(p) * lda] * B[j + static_cast<std::size_t>(p) * ldb];
               const double want = subtract ? before[c] - s : s;
               ASSERT_NEAR(C[c], want, 1e-13 * (1 + k)) << at << " entry (" << i << ", " << j << ")";
+              ASSERT_NEAR(portable[c], want, 1e-13 * (1 + k)) << at << " portable entry (" << i << ", " << j << ")";
             }
         }
 }

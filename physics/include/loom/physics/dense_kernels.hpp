@@ -11,6 +11,10 @@ namespace loom::physics {
 void multiply_abt(int m, int w, int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
                   bool subtract);
 
+// The portable loop alone (what multiply_abt runs without AVX2), for comparing the two.
+void multiply_abt_portable(int m, int w, int k, const double* A, int lda, const double* B, int ldb, double* C,
+                           int ldc, bool subtract);
+
 // Which kernel multiply_abt runs on this machine: "avx2_fma" or "portable".
 const char* multiply_abt_kernel();
 

@@ -108,6 +108,8 @@ TEST(TaskTree, SkipsTheDependantsOfAFailedNodeAndReturnsTheLowestFailure) {
     blocked_down[k] = p >= 0 && (blocked_down[p] || fails[p]);
     if (!blocked_down[k] && fails[k]) lowest_down = std::min(lowest_down, k);
   }
+  ASSERT_GE(lowest_up, 0);
+  ASSERT_LT(lowest_down, n);  // some failing node runs either way: roots always run
   for (double min_weight : kMinWeight)
     for (int threads : kThreads) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -116,7 +118,7 @@ TEST(TaskTree, SkipsTheDependantsOfAFailedNodeAndReturnsTheLowestFailure) {
       EXPECT_EQ(tree.run_up([&](int k) { return ran[k] = 1, !fails[k]; }), lowest_up);
       for (int k = 0; k < n; ++k) EXPECT_EQ(ran[k], !blocked_up[k]) << "up node " << k;
       ran.assign(static_cast<std::size_t>(n), 0);
-      EXPECT_EQ(tree.run_down([&](int k) { return ran[k] = 1, !fails[k]; }), lowest_down == n ? -1 : lowest_down);
+      EXPECT_EQ(tree.run_down([&](int k) { return ran[k] = 1, !fails[k]; }), lowest_down);
       for (int k = 0; k < n; ++k) EXPECT_EQ(ran[k], !blocked_down[k]) << "down node " << k;
       // exceptions: the lowest thrower's is rethrown
       try {
@@ -127,6 +129,15 @@ TEST(TaskTree, SkipsTheDependantsOfAFailedNodeAndReturnsTheLowestFailure) {
         ADD_FAILURE() << "nothing rethrown";
       } catch (const std::runtime_error& e) {
         EXPECT_EQ(std::string(e.what()), "node " + std::to_string(lowest_up));
+      }
+      try {
+        tree.run_down([&](int k) {
+          if (fails[k]) throw std::runtime_error("node " + std::to_string(k));
+          return true;
+        });
+        ADD_FAILURE() << "nothing rethrown (down)";
+      } catch (const std::runtime_error& e) {
+        EXPECT_EQ(std::string(e.what()), "node " + std::to_string(lowest_down));
       }
     }
 }

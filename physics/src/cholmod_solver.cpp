@@ -191,7 +191,7 @@ struct CholmodSolver::Impl {
       }
     row.resize(nnz);
     source.resize(nnz);
-    value.assign(nnz, 0.0);
+    value.assign(tree ? 0 : nnz, 0.0);  // the tree reads A's values in place
     for (int c = 0; c < n; ++c) {
       const auto first = entries.begin() + col_start[c], last = entries.begin() + col_start[c + 1];
       std::sort(first, last);  // rows are distinct within a column: A is compressed
@@ -288,11 +288,11 @@ long CholmodSolver::factorize(const Eigen::SparseMatrix<double>& A) {
     throw SolverError("CHOLMOD: the matrix's sparsity pattern is not the analysed one (same size and count of "
                       "entries, other places)");
   const double* ax = A.valuePtr();
-  core::parallel_for(m.value.size(), [&](std::size_t k) { m.value[k] = ax[m.source[k]]; }, kGatherChunk);
-  if (m.tree) {
-    const long k = m.own.factorize(m.value.data());  // column of the permuted matrix
+  if (m.tree) {  // reads A's values in place, through the copy's map
+    const long k = m.own.factorize(ax, m.source.data());  // column of the permuted matrix
     return k < 0 ? -1 : m.perm[static_cast<std::size_t>(k)];
   }
+  core::parallel_for(m.value.size(), [&](std::size_t k) { m.value[k] = ax[m.source[k]]; }, kGatherChunk);
   cholmod_sparse s = m.permuted();
   {
     const OpenMpSerial serial(!m.openmp);

@@ -128,16 +128,20 @@ void SupernodalCholesky::analyze(SupernodalPattern pattern, const int* a_col_sta
   analysed_ = true;
 }
 
-bool SupernodalCholesky::factor_supernode(int s, const double* a_value) {
+int SupernodalCholesky::column_chunk(int s) const {
+  const int nc = pattern_.first_column[s + 1] - pattern_.first_column[s];
+  return weight_[s] >= heavy_flops_ ? std::min(nc, kColumnChunk) : nc;
+}
+
+bool SupernodalCholesky::factor_supernode(int s, const double* a_value, const int* source) {
   const SupernodalPattern& p = pattern_;
   const int c0 = p.first_column[s], nc = p.first_column[s + 1] - c0, r0 = p.row_start[s], nr = p.row_start[s + 1] - r0;
   double* block = values_.data() + value_start_[s];
   std::fill(block, block + static_cast<std::size_t>(nr) * nc, 0.0);
-  for (int e = a_col_start_[c0]; e < a_col_start_[c0 + nc]; ++e) values_[slot_[e]] = a_value[e];
+  for (int e = a_col_start_[c0]; e < a_col_start_[c0 + nc]; ++e) values_[slot_[e]] = a_value[source ? source[e] : e];
   // A heavy supernode cuts its columns into chunks that run in parallel (each writes its own
   // columns; every entry gets the same arithmetic however the columns are cut).
-  const int chunks = weight_[s] >= heavy_flops_ ? (nc + kColumnChunk - 1) / kColumnChunk : 1;
-  const int chunk = chunks == 1 ? nc : kColumnChunk;
+  const int chunk = column_chunk(s);
   auto each_chunk = [&](int columns, const std::function<void(int, int)>& f) {
     const int count = (columns + chunk - 1) / chunk;
     if (count <= 1) {
@@ -202,15 +206,15 @@ bool SupernodalCholesky::factor_supernode(int s, const double* a_value) {
 int SupernodalCholesky::chunked_supernodes() const {
   int count = 0;
   for (int s = 0; s < supernodes(); ++s)
-    count += weight_[s] >= heavy_flops_ && pattern_.first_column[s + 1] - pattern_.first_column[s] > kColumnChunk;
+    count += column_chunk(s) < pattern_.first_column[s + 1] - pattern_.first_column[s];
   return count;
 }
 
-long SupernodalCholesky::factorize(const double* a_value) {
+long SupernodalCholesky::factorize(const double* a_value, const int* source) {
   if (!analysed_) throw SolverError("supernodal Cholesky: factorize before analyze");
   factored_ = false;
   std::fill(bad_column_.begin(), bad_column_.end(), -1);
-  const int bad = tree_.run_up([&](int s) { return factor_supernode(s, a_value); });
+  const int bad = tree_.run_up([&](int s) { return factor_supernode(s, a_value, source); });
   if (bad >= 0) return bad_column_[bad];
   factored_ = true;
   return -1;

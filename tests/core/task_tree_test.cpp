@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -120,25 +121,21 @@ TEST(TaskTree, SkipsTheDependantsOfAFailedNodeAndReturnsTheLowestFailure) {
       ran.assign(static_cast<std::size_t>(n), 0);
       EXPECT_EQ(tree.run_down([&](int k) { return ran[k] = 1, !fails[k]; }), lowest_down);
       for (int k = 0; k < n; ++k) EXPECT_EQ(ran[k], !blocked_down[k]) << "down node " << k;
-      // exceptions: the lowest thrower's is rethrown
-      try {
-        tree.run_up([&](int k) {
-          if (fails[k]) throw std::runtime_error("node " + std::to_string(k));
-          return true;
-        });
-        ADD_FAILURE() << "nothing rethrown";
-      } catch (const std::runtime_error& e) {
-        EXPECT_EQ(std::string(e.what()), "node " + std::to_string(lowest_up));
-      }
-      try {
-        tree.run_down([&](int k) {
-          if (fails[k]) throw std::runtime_error("node " + std::to_string(k));
-          return true;
-        });
-        ADD_FAILURE() << "nothing rethrown (down)";
-      } catch (const std::runtime_error& e) {
-        EXPECT_EQ(std::string(e.what()), "node " + std::to_string(lowest_down));
-      }
+      // exceptions: the lowest thrower's is rethrown, in either direction
+      auto throwing = [&](int k) {
+        if (fails[k]) throw std::runtime_error("node " + std::to_string(k));
+        return true;
+      };
+      auto expect_rethrown = [&](int (core::TaskTree::*run)(const std::function<bool(int)>&) const, int lowest) {
+        try {
+          (tree.*run)(throwing);
+          ADD_FAILURE() << "nothing rethrown";
+        } catch (const std::runtime_error& e) {
+          EXPECT_EQ(std::string(e.what()), "node " + std::to_string(lowest));
+        }
+      };
+      expect_rethrown(&core::TaskTree::run_up, lowest_up);
+      expect_rethrown(&core::TaskTree::run_down, lowest_down);
     }
 }
 

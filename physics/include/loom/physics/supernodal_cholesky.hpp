@@ -61,11 +61,12 @@ class SupernodalCholesky {
   double factor_nonzeros() const { return lnz_; }
   double factor_flops() const { return flops_; }
 
-  // Numeric factorisation with A's values (a_value[e] for the analysed entries). Returns -1, or
+  // Numeric factorisation with A's values: entry e of the analysed pattern is a_value[e], or
+  // a_value[source[e]] with `source` (values read in place from another layout). Returns -1, or
   // the column (in the pattern's order) whose pivot is not positive (or not a number) in the
   // lowest failing supernode, the one a serial factorisation would stop at; the factor is then
   // unusable until a factorisation succeeds.
-  long factorize(const double* a_value);
+  long factorize(const double* a_value, const int* source = nullptr);
   // x <- A⁻¹ x with the last factorisation, if it succeeded (x has n entries; else SolverError).
   void solve_in_place(double* x) const;
 
@@ -88,7 +89,9 @@ class SupernodalCholesky {
   core::TaskTree tree_;
   double lnz_ = 0, flops_ = 0;
 
-  bool factor_supernode(int s, const double* a_value);
+  bool factor_supernode(int s, const double* a_value, const int* source);
+  // Columns per parallel chunk of supernode s: kColumnChunk when it is heavy, else all of them.
+  int column_chunk(int s) const;
 };
 
 }  // namespace loom::physics

@@ -82,6 +82,10 @@ TEST(Scene, OutOfRangeValuesAreRejected) {
                       "collision.separation_rounds", "out of range");
   expect_config_error(R"({"cloths": [{"sheet": {}}], "collision": {"self_pairs_interior_only": 2}})",
                       "collision.self_pairs_interior_only", "true or false");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "collision": {"self_edge_pair_normal_cosine": 1.5}})",
+                      "collision.self_edge_pair_normal_cosine", "out of range");
+  expect_config_error(R"({"cloths": [{"sheet": {}}], "collision": {"self_edge_pair_normal_cosine": -0.1}})",
+                      "collision.self_edge_pair_normal_cosine", "out of range");
 }
 
 TEST(Scene, StructuralErrors) {

@@ -135,6 +135,38 @@ TEST(CollisionBvh, PairsBetweenMeshesEqualBruteForce) {
   }
 }
 
+// SweptMesh's edge-face incidence against a brute-force count over the faces: on random grid
+// sheets (one face at boundary edges, two inside) and on a fan of three triangles sharing one
+// edge (not manifold).
+TEST(CollisionBvh, EdgeFacesAreTheFacesContainingEachEdge) {
+  const auto seed = loom::test::test_seed(21);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  Eigen::MatrixXi fan(3, 3);
+  fan << 0, 1, 2, 1, 0, 3, 0, 1, 4;
+  std::vector<Eigen::MatrixXi> meshes = {fan};
+  for (int k = 0; k < 3; ++k) {
+    std::uniform_int_distribution<int> size(1, 9);
+    meshes.push_back(random_sheet(size(rng), size(rng), rng, 0.1, 0, 0).faces);
+  }
+  for (const Eigen::MatrixXi& faces : meshes) {
+    const col::SweptMesh m(faces, faces.maxCoeff() + 1);
+    ASSERT_EQ(m.edge_face_start().size(), m.edges().size() + 1);
+    for (std::size_t e = 0; e < m.edges().size(); ++e) {
+      std::vector<int> expect;
+      for (int f = 0; f < faces.rows(); ++f) {
+        int shared = 0;
+        for (int k = 0; k < 3; ++k) shared += faces(f, k) == m.edges()[e][0] || faces(f, k) == m.edges()[e][1];
+        if (shared == 2) expect.push_back(f);
+      }
+      const std::vector<int> got(m.edge_faces().begin() + m.edge_face_start()[e], m.edge_faces().begin() + m.edge_face_start()[e + 1]);
+      EXPECT_EQ(got, expect) << "edge " << e << " seed " << seed;
+    }
+  }
+  const col::SweptMesh m(fan, 5);
+  EXPECT_EQ(m.edge_face_start()[1] - m.edge_face_start()[0], 3) << "edge (0, 1) is in all three faces";
+}
+
 TEST(CollisionBvh, BadInputsThrow) {
   Eigen::MatrixXi faces(1, 3);
   faces << 0, 1, 5;

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "loom/core/errors.hpp"
 #include "loom/physics/collision/proximity.hpp"
 #include "sheet_support.hpp"
@@ -228,6 +230,115 @@ TEST(CollisionProximity, ClothObstaclePairsEqualBruteForce) {
   EXPECT_GT(avbf.size(), 10u);
   EXPECT_GT(bvaf.size(), 3u);
   EXPECT_GT(ee.size(), 10u);
+}
+
+// The unit normal of face f at x, as the filter of self_proximity defines it.
+Vector3d face_normal(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& x, int f) {
+  const Vector3d a = x.row(faces(f, 0)).transpose(), b = x.row(faces(f, 1)).transpose(), c = x.row(faces(f, 2)).transpose();
+  return (b - a).cross(c - a).normalized();
+}
+
+// Whether an edge-edge pair passes the normal test with cosine c, by brute force: the faces
+// containing either edge, from the face list itself.
+bool passes_normal_test(const col::ProximityPair& p, const Eigen::MatrixXi& faces, const Eigen::MatrixXd& x, double c) {
+  for (int f = 0; f < faces.rows(); ++f) {
+    int shared_a = 0, shared_b = 0;
+    for (int k = 0; k < 3; ++k) {
+      shared_a += faces(f, k) == p.vertices[0] || faces(f, k) == p.vertices[1];
+      shared_b += faces(f, k) == p.vertices[2] || faces(f, k) == p.vertices[3];
+    }
+    if ((shared_a == 2 || shared_b == 2) && std::abs(face_normal(faces, x, f).dot(p.normal)) >= c) return true;
+  }
+  return false;
+}
+
+// A smoothly bent sheet whose edges (6 mm, diagonals 8.5 mm) are shorter than the proximity
+// distance (10 mm): nearly parallel neighbouring edges have interior closest points in range,
+// joined in the tangent plane; the normal test (CollisionParams::self_edge_pair_normal_cosine)
+// drops every one of them and no vertex-face pair.
+TEST(CollisionProximity, EdgeNormalTestDropsTangentPairsOfABentSheet) {
+  const auto seed = loom::test::test_seed(16);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  const double distance = 0.01, h = 0.006, radius = 0.05;
+  const int n = 24;
+  Eigen::MatrixXd x((n + 1) * (n + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double a = h * i / radius;  // around a cylinder along y
+      x.row(j * (n + 1) + i) << radius * std::sin(a), h * j + 1e-4 * d(rng), radius * (1 - std::cos(a)) + 1e-4 * d(rng);
+    }
+  const Eigen::MatrixXi faces = grid_faces(n, n);
+  col::SweptMesh mesh(faces, int(x.rows()));
+  const auto all = col::self_proximity(mesh, x, distance, true, 0.0);
+  const auto kept = col::self_proximity(mesh, x, distance, true, 0.5);
+  EXPECT_GT(keys(all, col::ProximityPair::Kind::EdgeEdge).size(), 50u) << "seed " << seed;
+  EXPECT_EQ(keys(kept, col::ProximityPair::Kind::EdgeEdge).size(), 0u) << "seed " << seed;
+  EXPECT_EQ(keys(kept, col::ProximityPair::Kind::VertexFace), keys(all, col::ProximityPair::Kind::VertexFace));
+  for (const auto& p : all) {
+    if (p.kind != col::ProximityPair::Kind::EdgeEdge) continue;
+    EXPECT_FALSE(passes_normal_test(p, faces, x, 0.5)) << "pair " << p.first << " " << p.second;
+  }
+}
+
+// On a folded sheet, and on a strip standing edge-on over a sheet (one mesh, two components),
+// the pairs kept with the normal test are exactly those of the unfiltered search that pass it
+// by brute force, the pairs across the layers and the strip's edge-on pairs among them.
+TEST(CollisionProximity, EdgeNormalTestKeepsContactsAcrossLayersAndEdgeOn) {
+  const auto seed = loom::test::test_seed(17);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-1, 1);
+  const double distance = 0.01, c = 0.5;
+  // the folded sheet: 40 x 8 cells of 25 mm x 125 mm
+  const Eigen::MatrixXd folded = folded_sheet(40, 8, 0.5 * distance, 0.001, rng);
+  // a 20 x 20 sheet of 5 mm cells at z = 0 and, 3 mm above it, a vertical strip of 10 x 2 cells
+  // running diagonally across it
+  const int n = 20, sx = 10, sz = 2;
+  Eigen::MatrixXd sheet((n + 1) * (n + 1) + (sx + 1) * (sz + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) sheet.row(j * (n + 1) + i) << 0.005 * i, 0.005 * j, 2e-4 * d(rng);
+  const int first = (n + 1) * (n + 1);
+  for (int j = 0; j <= sz; ++j)
+    for (int i = 0; i <= sx; ++i) {
+      const double u = 0.01 + 0.008 * i;
+      sheet.row(first + j * (sx + 1) + i) << u, 0.7 * u + 0.01, 0.003 + 0.005 * j + 2e-4 * d(rng);
+    }
+  Eigen::MatrixXi two(2 * n * n + 2 * sx * sz, 3);
+  two << grid_faces(n, n), (grid_faces(sx, sz).array() + first).matrix();
+  const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>> cases = {{folded, grid_faces(40, 8)}, {sheet, two}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const auto& [x, faces] = cases[k];
+    col::SweptMesh mesh(faces, int(x.rows()));
+    const auto all = col::self_proximity(mesh, x, distance, true, 0.0);
+    const auto kept = col::self_proximity(mesh, x, distance, true, c);
+    std::vector<std::array<int, 2>> expect;
+    int across = 0;
+    for (const auto& p : all)
+      if (p.kind == col::ProximityPair::Kind::EdgeEdge && passes_normal_test(p, faces, x, c)) {
+        expect.push_back({p.first, p.second});
+        const bool strip_a = p.vertices[0] >= first, strip_b = p.vertices[2] >= first;
+        across += k == 0 ? std::abs(p.normal.z()) > 0.9 : strip_a != strip_b;
+      }
+    std::sort(expect.begin(), expect.end());
+    EXPECT_EQ(keys(kept, col::ProximityPair::Kind::EdgeEdge), expect) << "case " << k << " seed " << seed;
+    EXPECT_EQ(keys(kept, col::ProximityPair::Kind::VertexFace), keys(all, col::ProximityPair::Kind::VertexFace));
+    EXPECT_GT(across, 20) << "case " << k << ": contacts across layers / edge-on, seed " << seed;
+  }
+}
+
+TEST(CollisionProximity, BadEdgeNormalCosineThrows) {
+  col::SweptMesh m(grid_faces(1, 1), 4);
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Zero(4, 3);
+  for (const double c : {-0.1, 1.5, std::nan("")}) {
+    try {
+      col::self_proximity(m, x, 0.01, true, c);
+      ADD_FAILURE() << "accepted cosine " << c;
+    } catch (const loom::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("normal cosine must be in [0, 1]"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(CollisionProximity, BadDistanceThrows) {

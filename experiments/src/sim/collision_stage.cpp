@@ -83,7 +83,8 @@ void CollisionStage::add_repulsion(Simulation& sim, int c, double t, double dt, 
   t0 = Clock::now();
   int self_pairs = 0;
   if (params_.self_collisions) {
-    const auto self = physics::response::self_pairs(col::self_proximity(cm, x, distance, params_.self_pairs_interior_only), params_.friction_cloth);
+    const auto found = col::self_proximity(cm, x, distance, params_.self_pairs_interior_only, params_.self_edge_pair_normal_cosine);
+    const auto self = physics::response::self_pairs(found, params_.friction_cloth);
     pairs.insert(pairs.end(), self.begin(), self.end());
     self_pairs = static_cast<int>(self.size());
   }

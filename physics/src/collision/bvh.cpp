@@ -156,6 +156,20 @@ SweptMesh::SweptMesh(const Eigen::MatrixXi& faces, int vertex_count) : faces_(fa
         throw Error("swept mesh: face " + std::to_string(f) + " uses vertex " + std::to_string(faces(f, k)) +
                     " out of range (" + std::to_string(vertex_count) + " vertices)");
   edges_ = mesh_edges(faces);
+  // Each face's three edges found in the sorted list; faces visited in order, so each edge's
+  // faces come out increasing.
+  const auto edge_of = [&](int a, int b) {
+    const std::array<int, 2> key{std::min(a, b), std::max(a, b)};
+    return static_cast<std::size_t>(std::lower_bound(edges_.begin(), edges_.end(), key) - edges_.begin());
+  };
+  edge_face_start_.assign(edges_.size() + 1, 0);
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++edge_face_start_[edge_of(faces(f, k), faces(f, (k + 1) % 3)) + 1];
+  for (std::size_t e = 0; e < edges_.size(); ++e) edge_face_start_[e + 1] += edge_face_start_[e];
+  edge_faces_.resize(static_cast<std::size_t>(edge_face_start_.back()));
+  std::vector<int> fill(edge_face_start_.begin(), edge_face_start_.end() - 1);
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) edge_faces_[static_cast<std::size_t>(fill[edge_of(faces(f, k), faces(f, (k + 1) % 3))]++)] = f;
 }
 
 void SweptMesh::update(const Eigen::MatrixXd& x0, const Eigen::MatrixXd& x1, double padding) {

@@ -62,14 +62,18 @@ ProximityPair vertex_face_proximity(const Vector3d& p, const Vector3d& a, const 
 }
 
 ProximityPair edge_edge_proximity(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
-  const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
+  return edge_edge_proximity(p0, p1, q0, q1, closest_points_segments(p0, p1, q0, q1));
+}
+
+ProximityPair edge_edge_proximity(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1,
+                                  const Eigen::Vector2d& st) {
   const double s = st[0], t = st[1];
   ProximityPair pair;
   pair.kind = ProximityPair::Kind::EdgeEdge;
   pair.weights = {1 - s, s, -(1 - t), -t};
   const Vector3d separation = (p0 + s * (p1 - p0)) - (q0 + t * (q1 - q0));
   pair.distance = separation.norm();
-  pair.interior = s > 0 && s < 1 && t > 0 && t < 1;
+  pair.interior = interior_parameters(st);
   pair.normal = contact_normal(separation, (p1 - p0).cross(q1 - q0), pair.interior);
   return pair;
 }
@@ -113,7 +117,10 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
         const auto& [e, g] = candidates[k];
         const auto& ea = ma.edges()[e];
         const auto& eb = mb.edges()[g];
-        ProximityPair p = edge_edge_proximity(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]));
+        const Vector3d p0 = at(xa, ea[0]), p1 = at(xa, ea[1]), q0 = at(xb, eb[0]), q1 = at(xb, eb[1]);
+        const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
+        if (interior_only && !interior_parameters(st)) return;
+        ProximityPair p = edge_edge_proximity(p0, p1, q0, q1, st);
         if (p.distance >= distance || (interior_only && !p.interior)) return;
         p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
         chunk.push_back(p);
@@ -122,11 +129,29 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
   out.insert(out.end(), found.begin(), found.end());
 }
 
+// Unit normals of the faces at x, zero for a face of zero area, in parallel.
+std::vector<Vector3d> unit_face_normals(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& x) {
+  std::vector<Vector3d> n(static_cast<std::size_t>(faces.rows()));
+  core::parallel_for(
+      n.size(),
+      [&](std::size_t f) {
+        const auto i = static_cast<Eigen::Index>(f);
+        const Vector3d a = at(x, faces(i, 0));
+        const Vector3d c = (at(x, faces(i, 1)) - a).cross(at(x, faces(i, 2)) - a);
+        const double m = c.norm();
+        n[f] = m > 0 ? Vector3d(c / m) : Vector3d::Zero();
+      },
+      kPairChunk);
+  return n;
+}
+
 }  // namespace
 
 std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
-                                          bool interior_only) {
+                                          bool interior_only, double edge_normal_cosine) {
   check_distance(distance);
+  if (!(edge_normal_cosine >= 0 && edge_normal_cosine <= 1))
+    throw Error("self proximity: the edge-pair normal cosine must be in [0, 1]");
   // Boxes of primitives closer than `distance` overlap; interior pairs need only the tighter
   // boxes of update_interior_proximity.
   if (interior_only)
@@ -139,11 +164,25 @@ std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd
   const auto keep = [&](const ProximityPair& p) { return !(p.distance >= distance || (interior_only && !p.interior)); };
   const auto& faces = mesh.faces();
   const auto& edges = mesh.edges();
+  const std::vector<Vector3d> normals = edge_normal_cosine > 0 ? unit_face_normals(faces, x) : std::vector<Vector3d>();
+  const auto across = [&](const ProximityPair& p, int e, int g) {
+    if (!(edge_normal_cosine > 0)) return true;
+    for (const int edge : {e, g})
+      for (int k = mesh.edge_face_start()[edge]; k < mesh.edge_face_start()[edge + 1]; ++k) {
+        const Vector3d& n = normals[static_cast<std::size_t>(mesh.edge_faces()[static_cast<std::size_t>(k)])];
+        if (n.isZero() || std::abs(n.dot(p.normal)) >= edge_normal_cosine) return true;
+      }
+    return false;
+  };
   const CandidatePairs c = self_candidate_pairs(
       mesh,
       [&](int v, int f) { return keep(vertex_face_proximity(at(x, v), at(x, faces(f, 0)), at(x, faces(f, 1)), at(x, faces(f, 2)))); },
       [&](int e, int g) {
-        return keep(edge_edge_proximity(at(x, edges[e][0]), at(x, edges[e][1]), at(x, edges[g][0]), at(x, edges[g][1])));
+        const Vector3d p0 = at(x, edges[e][0]), p1 = at(x, edges[e][1]), q0 = at(x, edges[g][0]), q1 = at(x, edges[g][1]);
+        const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
+        if (interior_only && !interior_parameters(st)) return false;  // the rest of the pair is not needed
+        const ProximityPair p = edge_edge_proximity(p0, p1, q0, q1, st);
+        return keep(p) && across(p, e, g);
       });
   std::vector<ProximityPair> out;
   vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, interior_only, out);

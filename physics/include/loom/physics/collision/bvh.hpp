@@ -89,6 +89,11 @@ class SweptMesh {
   void update_interior_proximity(const Eigen::MatrixXd& x, double distance);
   const Eigen::MatrixXi& faces() const { return faces_; }
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }
+  // The faces incident to edge e, increasing: edge_faces()[edge_face_start()[e] ..
+  // edge_face_start()[e + 1]) (one on a boundary, two inside a manifold mesh, more where the
+  // mesh is not manifold).
+  const std::vector<int>& edge_face_start() const { return edge_face_start_; }
+  const std::vector<int>& edge_faces() const { return edge_faces_; }
   int vertex_count() const { return vertex_count_; }
   const std::vector<Aabb>& vertex_boxes() const { return vertex_boxes_; }
   const std::vector<Aabb>& edge_boxes() const { return edge_boxes_; }
@@ -101,6 +106,7 @@ class SweptMesh {
   void refit_trees();  // builds the hierarchies at the first update, refits them later
   Eigen::MatrixXi faces_;
   std::vector<std::array<int, 2>> edges_;
+  std::vector<int> edge_face_start_, edge_faces_;
   int vertex_count_;
   bool built_ = false;
   std::vector<Aabb> vertex_boxes_, edge_boxes_, face_boxes_;

@@ -47,8 +47,17 @@ struct ProximityPair {
 // closest point on a primitive's boundary is mostly an in-plane neighbour two rings away, and
 // any out-of-plane contact there is also the interior pair of a neighbouring primitive
 // (CollisionParams::self_pairs_interior_only).
+//
+// With `edge_normal_cosine` c > 0, an edge-edge pair is kept only if its contact normal n is
+// within acos(c) of the normal of some face incident to one of its two edges: |n . N_f| >= c for
+// a unit face normal N_f (a face of zero area counts as passing). Two layers in contact, a
+// sheet folded onto itself or an edge meeting a sheet edge-on all have n along some face's
+// normal; two nearly parallel edges of one smoothly bent sheet, closer than `distance` because
+// its edges are shorter than that, are joined by a perpendicular in the sheet's tangent plane,
+// and a repulsion there would only stretch the sheet (CollisionParams::self_edge_pair_normal_cosine).
+// Vertex-face pairs always pass: an interior pair's normal is its face's. c must be in [0, 1].
 std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
-                                          bool interior_only = false);
+                                          bool interior_only = false, double edge_normal_cosine = 0.0);
 // Pairs between mesh a (positions xa) and mesh b (xb): VF with a's vertices and b's faces,
 // then b's vertices against a's faces (`first` is then b's vertex, `second` a's face, and the
 // returned `vertices` index b then a), then EE (a's edge, b's edge).
@@ -63,5 +72,11 @@ ProximityPair vertex_face_proximity(const Eigen::Vector3d& p, const Eigen::Vecto
                                     const Eigen::Vector3d& c);
 ProximityPair edge_edge_proximity(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
                                   const Eigen::Vector3d& q1);
+// The same pair from the segments' closest-point parameters st = closest_points_segments(p0, p1,
+// q0, q1), so that a caller can test st (interior or not) before the rest is computed.
+ProximityPair edge_edge_proximity(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                  const Eigen::Vector3d& q1, const Eigen::Vector2d& st);
+// Whether closest-point parameters are inside both segments (ProximityPair::interior).
+inline bool interior_parameters(const Eigen::Vector2d& st) { return st[0] > 0 && st[0] < 1 && st[1] > 0 && st[1] < 1; }
 
 }  // namespace loom::physics::collision

@@ -107,9 +107,17 @@ Simulation::~Simulation() = default;
 void Simulation::resync_from_mesh(int c) {
   Cloth& cl = cloths_[c];
   cl.arrays = core::export_arrays(*cl.mesh);
-  const long version = cl.state.topology_version;
-  cl.state = physics::build_state(cl.arrays, scene_.cloths[c].material);
-  cl.state.topology_version = version + 1;  // never equal to a pattern built before
+  physics::State fresh = physics::build_state(cl.arrays, scene_.cloths[c].material);
+  // The sparsity pattern's key changes only with the triangles or hinges: a remesh that changed
+  // nothing, or only moved vertices, keeps the system matrix's pattern, its CHOLMOD analysis and
+  // the collision hierarchies built for the last one (the arrays are exported in the mesh's
+  // order, so an unchanged mesh gives the same indices). Otherwise the new key is never equal to
+  // a pattern built before.
+  const physics::State& old = cl.state;
+  const bool same = fresh.num_vertices() == old.num_vertices() && fresh.faces.rows() == old.faces.rows() &&
+                    fresh.hinges.rows() == old.hinges.rows() && fresh.faces == old.faces && fresh.hinges == old.hinges;
+  fresh.topology_version = same ? old.topology_version : old.topology_version + 1;
+  cl.state = std::move(fresh);
   remap_handles(c);
 }
 

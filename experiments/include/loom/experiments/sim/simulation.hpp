@@ -103,6 +103,7 @@ class Simulation {
   // Writes x, x0, v of every state back onto its mesh.
   void sync_meshes();
   // Re-exports cloth c's arrays from its mesh and rebuilds its state (after a topology change).
+  // State::topology_version is kept when the triangles and hinges are unchanged, else bumped.
   void resync_from_mesh(int c);
 
   const Scene& scene() const { return scene_; }

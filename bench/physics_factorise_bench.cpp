@@ -38,10 +38,11 @@ const Eigen::SparseMatrix<double>& sheet_matrix(int cells) {
   return cache.emplace(cells, std::move(A)).first->second;
 }
 
-void factorise(benchmark::State& st, bool tree) {
+// block 3: the ordering computed on the vertex graph (IntegratorParams::cholmod_vertex_ordering).
+void factorise(benchmark::State& st, bool tree, int block = 1) {
   const Eigen::SparseMatrix<double>& A = sheet_matrix(static_cast<int>(st.range(0)));
   physics::CholmodSolver solver(false, tree);
-  solver.analyze(A);
+  solver.analyze(A, block);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(A.rows());
   for (auto _ : st) {
     if (solver.factorize(A) != -1) st.SkipWithError("not positive definite");
@@ -63,16 +64,19 @@ void solve(benchmark::State& st, bool tree) {
   st.counters["rows"] = static_cast<double>(A.rows());
 }
 // The symbolic analysis, once per pattern (after every remesh).
-void analyse(benchmark::State& st, bool tree) {
+void analyse(benchmark::State& st, bool tree, int block = 1) {
   const Eigen::SparseMatrix<double>& A = sheet_matrix(static_cast<int>(st.range(0)));
   physics::CholmodSolver solver(false, tree);
-  for (auto _ : st) solver.analyze(A);
+  for (auto _ : st) solver.analyze(A, block);
   st.counters["rows"] = static_cast<double>(A.rows());
+  st.counters["GFlop"] = solver.factor_flops() * 1e-9;
 }
 void BM_AnalyseCholmod(benchmark::State& st) { analyse(st, false); }
 void BM_AnalyseTree(benchmark::State& st) { analyse(st, true); }
 void BM_FactoriseCholmod(benchmark::State& st) { factorise(st, false); }
 void BM_FactoriseTree(benchmark::State& st) { factorise(st, true); }
+void BM_AnalyseTreeVertex(benchmark::State& st) { analyse(st, true, 3); }
+void BM_FactoriseTreeVertex(benchmark::State& st) { factorise(st, true, 3); }
 void BM_SolveCholmod(benchmark::State& st) { solve(st, false); }
 void BM_SolveTree(benchmark::State& st) { solve(st, true); }
 }  // namespace
@@ -81,6 +85,8 @@ BENCHMARK(BM_AnalyseCholmod)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(be
 BENCHMARK(BM_AnalyseTree)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FactoriseCholmod)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FactoriseTree)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyseTreeVertex)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FactoriseTreeVertex)->Arg(47)->Arg(99)->Arg(180)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SolveCholmod)->Args({47, 0})->Args({99, 0})->Args({180, 0})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SolveTree)->Args({47, 0})->Args({47, 2000000})->Args({47, 20000000})->Args({99, 0})->Args({99, 2000000})->Args({99, 20000000})->UseRealTime()->Unit(benchmark::kMillisecond);
 

@@ -20,6 +20,10 @@ namespace loom::physics {
 namespace {
 using ConstBlock = Eigen::Map<const Eigen::MatrixXd>;
 
+// Spare room of a newly allocated value buffer, as a fraction of the factor's size: remeshing
+// changes the factor by a few percent, so the next analyses mostly fit.
+constexpr double kValueSlack = 0.125;
+
 [[noreturn]] void bad_pattern(const std::string& what) { throw SolverError("supernodal Cholesky: " + what); }
 
 // Scratch per thread, reused across supernodes and calls.
@@ -120,7 +124,11 @@ void SupernodalCholesky::analyze(SupernodalPattern pattern, const int* a_col_sta
     }
   }
   a_col_start_.assign(a_col_start, a_col_start + n + 1);
-  values_.assign(value_start_.back(), 0.0);
+  if (value_start_.back() > values_capacity_) {
+    values_.reset();  // the old buffer goes first: both at once could double the peak
+    values_capacity_ = value_start_.back() + static_cast<std::size_t>(kValueSlack * static_cast<double>(value_start_.back()));
+    values_.reset(new double[values_capacity_]);
+  }
   bad_column_.assign(static_cast<std::size_t>(ns), -1);
   weight_ = weight;
   heavy_flops_ = options.heavy_supernode_flops;
@@ -136,7 +144,7 @@ int SupernodalCholesky::column_chunk(int s) const {
 bool SupernodalCholesky::factor_supernode(int s, const double* a_value, const int* source) {
   const SupernodalPattern& p = pattern_;
   const int c0 = p.first_column[s], nc = p.first_column[s + 1] - c0, r0 = p.row_start[s], nr = p.row_start[s + 1] - r0;
-  double* block = values_.data() + value_start_[s];
+  double* block = values_.get() + value_start_[s];
   std::fill(block, block + static_cast<std::size_t>(nr) * nc, 0.0);
   for (int e = a_col_start_[c0]; e < a_col_start_[c0 + nc]; ++e) values_[slot_[e]] = a_value[source ? source[e] : e];
   // A heavy supernode cuts its columns into chunks that run in parallel (each writes its own
@@ -166,7 +174,7 @@ bool SupernodalCholesky::factor_supernode(int s, const double* a_value, const in
         if (b == e) continue;
         const int m = dnr - b, width = e - b;
         w.product.resize(static_cast<std::size_t>(m) * width);
-        const double* below = values_.data() + value_start_[up.d] + b;  // rows b.. of d, leading dimension dnr
+        const double* below = values_.get() + value_start_[up.d] + b;  // rows b.. of d, leading dimension dnr
         multiply_abt(m, width, dnc, below, dnr, below, dnr, w.product.data(), m, false);
         w.rel.resize(static_cast<std::size_t>(m));
         for (int i = 0; i < m; ++i) w.rel[i] = w.local_row[drows[b + i]];
@@ -224,7 +232,7 @@ void SupernodalCholesky::solve_in_place(double* x) const {
   if (!factored_) throw SolverError("supernodal Cholesky: solve without a successful factorisation");
   const SupernodalPattern& p = pattern_;
   auto block = [&](int s) {
-    return ConstBlock(values_.data() + value_start_[s], p.row_start[s + 1] - p.row_start[s], p.first_column[s + 1] - p.first_column[s]);
+    return ConstBlock(values_.get() + value_start_[s], p.row_start[s + 1] - p.row_start[s], p.first_column[s + 1] - p.first_column[s]);
   };
   // L y = b: supernode s subtracts its descendants' terms from its own entries, then solves
   // with its diagonal block (the descendants' entries are final by then).

@@ -88,6 +88,28 @@ TEST(SupernodalCholesky, SolvesAsCholmodDoesAndRefactorsWithTheSameAnalysis) {
   }
 }
 
+// One solver analysing a large pattern, then a smaller one (which reuses the value buffer with
+// the large factor's values still in it), then the large one again: each factor and solution
+// is bit for bit that of a solver that only ever saw that pattern.
+TEST(SupernodalCholesky, ReanalysisReusingTheValueBufferGivesTheFreshFactor) {
+  const auto seed = loom::test::test_seed(64);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  const Eigen::SparseMatrix<double> large = grid_matrix(24, rng), small = grid_matrix(17, rng);
+  CholmodSolver reused(false, true);
+  for (const Eigen::SparseMatrix<double>* A : {&large, &small, &large}) {
+    const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, A->rows());
+    CholmodSolver fresh(false, true);
+    fresh.analyze(*A);
+    reused.analyze(*A);
+    ASSERT_EQ(fresh.factorize(*A), -1);
+    ASSERT_EQ(reused.factorize(*A), -1);
+    const Eigen::VectorXd xf = fresh.solve(b), xr = reused.solve(b);
+    EXPECT_LT((*A * xr - b).norm(), 1e-12 * b.norm()) << A->rows() << " rows";
+    for (Eigen::Index i = 0; i < xf.size(); ++i) ASSERT_EQ(xr[i], xf[i]) << A->rows() << " rows, row " << i;
+  }
+}
+
 // The factor and the solution do not depend on the threads or on how the subtrees are grouped
 // into tasks (tree_task_flops from one supernode per task to the whole tree as one task).
 TEST(SupernodalCholesky, GivesTheSameSolutionBitForBitForAnyThreadsAndTaskGrouping) {

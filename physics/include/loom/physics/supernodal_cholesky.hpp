@@ -12,6 +12,7 @@
 // number of threads. The dense kernels are reentrant, unlike the serial BLAS CHOLMOD runs on: the
 // updates' products are multiply_abt (dense_kernels.hpp), the diagonal blocks and triangular
 // solves Eigen's.
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -78,7 +79,12 @@ class SupernodalCholesky {
   bool analysed_ = false;
   bool factored_ = false;
   std::vector<std::size_t> value_start_;  // supernode s's block: values_[value_start_[s] ..]
-  std::vector<double> values_;
+  // The factor's values, uninitialised and kept across analyses: a new pattern reuses the buffer
+  // when it fits (one after a remesh mostly does: it is allocated with kValueSlack to spare), so
+  // an analysis costs no serial zero fill and no fresh page faults. Every block is zeroed by
+  // its own factorisation before it is used.
+  std::unique_ptr<double[]> values_;
+  std::size_t values_capacity_ = 0;
   std::vector<int> update_start_;
   std::vector<Update> updates_;  // per supernode, increasing d
   std::vector<std::size_t> slot_;  // A's entry e goes to values_[slot_[e]]

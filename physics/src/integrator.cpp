@@ -151,7 +151,8 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
                               Eigen::VectorXd& dv, StepReport& rep) {
   const Eigen::SparseMatrix<double>& A = matrix_.matrix();
   const bool nd = params_.ordering == FillOrdering::NestedDissection;
-  if (analysed_builds_ != matrix_.pattern_builds()) {
+  // the nested-dissection order comes from u, so it is redone after every rebuild of the state
+  if (analysed_builds_ != matrix_.pattern_builds() || (nd && nd_rebuild_ != state.rebuild_version)) {
     if (nd) {
       // P A Pᵀ has a fixed pattern too: record which slot of A each of its values comes from
       const std::vector<int> order = nested_dissection_order(state, params_.dissection_leaf_size);
@@ -166,6 +167,7 @@ void Integrator::solve_direct(const State& state, const StepInputs& in, const Ei
       for (Eigen::Index k = 0; k < nd_matrix_.nonZeros(); ++k)
         nd_source_slot_[k] = static_cast<int>(nd_matrix_.valuePtr()[k]);
       ldlt_nd_.analyzePattern(nd_matrix_);
+      nd_rebuild_ = state.rebuild_version;
     } else {
       ldlt_.analyzePattern(A);
     }
@@ -285,10 +287,11 @@ void Integrator::solve_cg(const State& state, const StepInputs& in, const Eigen:
   if (params_.cg_preconditioner == CgPreconditioner::Multigrid) {
     // aggregation and prolongators once per sparsity pattern, coarse operators every step
     try {
-      if (!multigrid_ || multigrid_builds_ != matrix_.pattern_builds()) {
+      if (!multigrid_ || multigrid_builds_ != matrix_.pattern_builds() || multigrid_rebuild_ != state.rebuild_version) {
         multigrid_ = std::make_unique<Multigrid>(params_.multigrid);
         multigrid_->setup(A, state.x);
         multigrid_builds_ = matrix_.pattern_builds();
+        multigrid_rebuild_ = state.rebuild_version;
       } else {
         multigrid_->update(A);
       }

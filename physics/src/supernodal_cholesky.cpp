@@ -126,8 +126,10 @@ void SupernodalCholesky::analyze(SupernodalPattern pattern, const int* a_col_sta
   a_col_start_.assign(a_col_start, a_col_start + n + 1);
   if (value_start_.back() > values_capacity_) {
     values_.reset();  // the old buffer goes first: both at once could double the peak
-    values_capacity_ = value_start_.back() + static_cast<std::size_t>(kValueSlack * static_cast<double>(value_start_.back()));
-    values_.reset(new double[values_capacity_]);
+    values_capacity_ = 0;
+    const std::size_t size = value_start_.back() + static_cast<std::size_t>(kValueSlack * static_cast<double>(value_start_.back()));
+    values_.reset(new double[size]);  // on bad_alloc nothing is left analysed or allocated
+    values_capacity_ = size;
   }
   bad_column_.assign(static_cast<std::size_t>(ns), -1);
   weight_ = weight;

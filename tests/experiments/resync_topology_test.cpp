@@ -1,7 +1,8 @@
 // Simulation::resync_from_mesh keys the sparsity pattern (State::topology_version) on the
 // triangles and hinges: re-exporting an unchanged mesh, or one whose vertices only moved, keeps
-// the key (so the matrix pattern, the CHOLMOD analysis and the collision hierarchies are reused);
-// a remesh that changes the triangles bumps it, and the rebuilt state matches the mesh.
+// the key (what is keyed on it: SystemMatrix::matches, the collision stage's meshes); a remesh
+// that changes the triangles bumps it. State::rebuild_version (the key of the nested-dissection
+// order and the multigrid hierarchy, which depend on u and x) changes on every resync.
 #include <gtest/gtest.h>
 
 #include "loom/core/params_io.hpp"
@@ -20,8 +21,10 @@ TEST(ResyncTopology, KeyChangesOnlyWithTheTriangles) {
   const long start = sim.state(0).topology_version;
   const loom::physics::State before = sim.state(0);
 
+  const long rebuilt = sim.state(0).rebuild_version;
   sim.resync_from_mesh(0);
   EXPECT_EQ(sim.state(0).topology_version, start) << "the mesh did not change";
+  EXPECT_EQ(sim.state(0).rebuild_version, rebuilt + 1);
   EXPECT_EQ(sim.state(0).faces, before.faces);
   EXPECT_EQ(sim.state(0).x, before.x);
 

@@ -238,18 +238,26 @@ Vector3d face_normal(const Eigen::MatrixXi& faces, const Eigen::MatrixXd& x, int
   return (b - a).cross(c - a).normalized();
 }
 
-// Whether an edge-edge pair passes the normal test with cosine c, by brute force: the faces
-// containing either edge, from the face list itself.
+// Whether an edge-edge pair passes the normal test with cosine c, by brute force over the face
+// list: kept if a face at either edge has zero area or |n . N| >= c, else dropped if a face at
+// one edge and a face at the other have |N_a . N_b| >= c.
 bool passes_normal_test(const col::ProximityPair& p, const Eigen::MatrixXi& faces, const Eigen::MatrixXd& x, double c) {
+  std::vector<Vector3d> at_a, at_b;
   for (int f = 0; f < faces.rows(); ++f) {
     int shared_a = 0, shared_b = 0;
     for (int k = 0; k < 3; ++k) {
       shared_a += faces(f, k) == p.vertices[0] || faces(f, k) == p.vertices[1];
       shared_b += faces(f, k) == p.vertices[2] || faces(f, k) == p.vertices[3];
     }
-    if ((shared_a == 2 || shared_b == 2) && std::abs(face_normal(faces, x, f).dot(p.normal)) >= c) return true;
+    const Vector3d n = face_normal(faces, x, f);
+    if ((shared_a == 2 || shared_b == 2) && (!n.allFinite() || n.isZero() || std::abs(n.dot(p.normal)) >= c)) return true;
+    if (shared_a == 2) at_a.push_back(n);
+    if (shared_b == 2) at_b.push_back(n);
   }
-  return false;
+  for (const Vector3d& a : at_a)
+    for (const Vector3d& b : at_b)
+      if (std::abs(a.dot(b)) >= c) return false;
+  return true;
 }
 
 // A smoothly bent sheet whose edges (6 mm, diagonals 8.5 mm) are shorter than the proximity
@@ -284,7 +292,10 @@ TEST(CollisionProximity, EdgeNormalTestDropsTangentPairsOfABentSheet) {
 
 // On a folded sheet, and on a strip standing edge-on over a sheet (one mesh, two components),
 // the pairs kept with the normal test are exactly those of the unfiltered search that pass it
-// by brute force, the pairs across the layers and the strip's edge-on pairs among them.
+// by brute force. Across the layers (by which layer, or component, each edge's vertices are on)
+// the test drops only pairs of nearly parallel edges, whose cross product, and so normal, is
+// ill-conditioned (the layers' vertex-face pairs, all kept, carry that contact), and keeps more
+// than 20.
 TEST(CollisionProximity, EdgeNormalTestKeepsContactsAcrossLayersAndEdgeOn) {
   const auto seed = loom::test::test_seed(17);
   std::cout << "seed " << seed << "\n";
@@ -313,19 +324,50 @@ TEST(CollisionProximity, EdgeNormalTestKeepsContactsAcrossLayersAndEdgeOn) {
     col::SweptMesh mesh(faces, int(x.rows()));
     const auto all = col::self_proximity(mesh, x, distance, true, 0.0);
     const auto kept = col::self_proximity(mesh, x, distance, true, c);
+    // layer of a vertex: folded sheet, its column past the fold (41 columns, fold at 20); else the strip
+    const auto layer = [&](int v) { return k == 0 ? (v % 41 > 20 ? 1 : v % 41 < 20 ? 0 : -1) : v >= first ? 1 : 0; };
     std::vector<std::array<int, 2>> expect;
     int across = 0;
-    for (const auto& p : all)
-      if (p.kind == col::ProximityPair::Kind::EdgeEdge && passes_normal_test(p, faces, x, c)) {
-        expect.push_back({p.first, p.second});
-        const bool strip_a = p.vertices[0] >= first, strip_b = p.vertices[2] >= first;
-        across += k == 0 ? std::abs(p.normal.z()) > 0.9 : strip_a != strip_b;
-      }
+    for (const auto& p : all) {
+      if (p.kind != col::ProximityPair::Kind::EdgeEdge) continue;
+      const bool passes = passes_normal_test(p, faces, x, c);
+      if (passes) expect.push_back({p.first, p.second});
+      const int la = layer(p.vertices[0]), lb = layer(p.vertices[2]);
+      if (la < 0 || lb < 0 || la != layer(p.vertices[1]) || lb != layer(p.vertices[3]) || la == lb) continue;
+      const Vector3d d1 = x.row(p.vertices[1]) - x.row(p.vertices[0]), d2 = x.row(p.vertices[3]) - x.row(p.vertices[2]);
+      if (passes) ++across;
+      else EXPECT_LT(d1.cross(d2).norm(), 0.3 * d1.norm() * d2.norm()) << "case " << k << ": dropped a contact across layers";
+    }
     std::sort(expect.begin(), expect.end());
     EXPECT_EQ(keys(kept, col::ProximityPair::Kind::EdgeEdge), expect) << "case " << k << " seed " << seed;
     EXPECT_EQ(keys(kept, col::ProximityPair::Kind::VertexFace), keys(all, col::ProximityPair::Kind::VertexFace));
     EXPECT_GT(across, 20) << "case " << k << ": contacts across layers / edge-on, seed " << seed;
   }
+}
+
+// Two triangles, one edge of each 4 mm apart with interior closest points, normal c = 0.5:
+//  - in one plane, the edges nearly parallel and tilted out of it against each other: the normal
+//    is tangent to both faces, which are alike oriented: dropped (kept with c = 0);
+//  - the same with the second face of zero area: kept;
+//  - boundary edges of two perpendicular fins crossing (normal along neither fin): kept.
+TEST(CollisionProximity, EdgeNormalTestDropsOnlyTangentPairsOfAlikeFaces) {
+  Eigen::MatrixXi faces(2, 3);
+  faces << 0, 1, 2, 3, 4, 5;
+  const auto edge_pairs = [&](const Eigen::MatrixXd& x, double c) {
+    col::SweptMesh mesh(faces, 6);
+    return keys(col::self_proximity(mesh, x, 0.01, true, c), col::ProximityPair::Kind::EdgeEdge).size();
+  };
+  Eigen::MatrixXd flat(6, 3), degenerate, fins(6, 3);
+  flat << 0, 0, 0, 1, 0, 0, 0.5, -0.5, 0, 0.2, 0.004, -0.0003, 0.8, 0.004, 0.0003, 0.5, 0.5, 0;
+  degenerate = flat;
+  degenerate.row(5) << 0.5, 0.004, 0;  // on the line of its face's other two corners
+  fins << 0, 0, 0, 1, 0, 0, 0.5, 0, -0.5, 0.5, -0.5, 0.004, 0.5, 0.5, 0.004, 0.5, 0, 0.5;
+  EXPECT_EQ(edge_pairs(flat, 0.0), 1u);
+  EXPECT_EQ(edge_pairs(flat, 0.5), 0u);
+  EXPECT_EQ(edge_pairs(degenerate, 0.0), 1u);
+  EXPECT_EQ(edge_pairs(degenerate, 0.5), 1u);
+  EXPECT_EQ(edge_pairs(fins, 0.0), 1u);
+  EXPECT_EQ(edge_pairs(fins, 0.5), 1u);
 }
 
 TEST(CollisionProximity, BadEdgeNormalCosineThrows) {

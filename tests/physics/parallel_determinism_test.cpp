@@ -73,6 +73,9 @@ Outputs compute(const State& s, const Eigen::MatrixXd& x1) {
   const Eigen::MatrixXd x0 = s.x;
   col::SweptMesh mesh(Eigen::MatrixXi(s.faces), s.num_vertices());
   o.proximity = col::self_proximity(mesh, x0, 0.01);
+  // the shipped defaults too: interior pairs only, with the edge-pair normal test
+  const std::vector<col::ProximityPair> filtered = col::self_proximity(mesh, x0, 0.01, true, 0.5);
+  o.proximity.insert(o.proximity.end(), filtered.begin(), filtered.end());
   o.candidates = col::self_candidate_pairs(mesh);
   o.impacts = col::self_impacts(mesh, x0, x1, kCcd);
   o.self_intersections = col::self_intersecting_face_pairs(mesh, x1);

@@ -88,16 +88,16 @@ TEST(SupernodalCholesky, SolvesAsCholmodDoesAndRefactorsWithTheSameAnalysis) {
   }
 }
 
-// One solver analysing a large pattern, then a smaller one (which reuses the value buffer with
-// the large factor's values still in it), then the large one again: each factor and solution
-// is bit for bit that of a solver that only ever saw that pattern.
+// One solver analysing a small pattern, a large one (the buffer grows), the small one again
+// (which reuses the buffer with the large factor's values still in it) and the large one: each
+// factor and solution is bit for bit that of a solver that only ever saw that pattern.
 TEST(SupernodalCholesky, ReanalysisReusingTheValueBufferGivesTheFreshFactor) {
   const auto seed = loom::test::test_seed(64);
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
   const Eigen::SparseMatrix<double> large = grid_matrix(24, rng), small = grid_matrix(17, rng);
   CholmodSolver reused(false, true);
-  for (const Eigen::SparseMatrix<double>* A : {&large, &small, &large}) {
+  for (const Eigen::SparseMatrix<double>* A : {&small, &large, &small, &large}) {
     const Eigen::VectorXd b = loom::test::random_matrix<Eigen::VectorXd>(rng, A->rows());
     CholmodSolver fresh(false, true);
     fresh.analyze(*A);

@@ -112,11 +112,13 @@ void Simulation::resync_from_mesh(int c) {
   // nothing, or only moved vertices, keeps the system matrix's pattern, its CHOLMOD analysis and
   // the collision hierarchies built for the last one (the arrays are exported in the mesh's
   // order, so an unchanged mesh gives the same indices). Otherwise the new key is never equal to
-  // a pattern built before.
+  // a pattern built before. The rest data are rebuilt either way (u may have moved), and
+  // rebuild_version keys what depends on u or x (State).
   const physics::State& old = cl.state;
   const bool same = fresh.num_vertices() == old.num_vertices() && fresh.faces.rows() == old.faces.rows() &&
                     fresh.hinges.rows() == old.hinges.rows() && fresh.faces == old.faces && fresh.hinges == old.hinges;
   fresh.topology_version = same ? old.topology_version : old.topology_version + 1;
+  fresh.rebuild_version = old.rebuild_version + 1;
   cl.state = std::move(fresh);
   remap_handles(c);
 }

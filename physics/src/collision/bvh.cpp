@@ -157,7 +157,7 @@ SweptMesh::SweptMesh(const Eigen::MatrixXi& faces, int vertex_count) : faces_(fa
                     " out of range (" + std::to_string(vertex_count) + " vertices)");
   edges_ = mesh_edges(faces);
   // Each face's three edges found in the sorted list; faces visited in order, so each edge's
-  // faces come out increasing.
+  // faces come out in face order (a face with a repeated vertex twice for an edge it repeats).
   const auto edge_of = [&](int a, int b) {
     const std::array<int, 2> key{std::min(a, b), std::max(a, b)};
     return static_cast<std::size_t>(std::lower_bound(edges_.begin(), edges_.end(), key) - edges_.begin());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Geometry>
 
@@ -86,6 +87,15 @@ void check_distance(double distance) {
   if (!(distance > 0) || !std::isfinite(distance)) throw Error("proximity: distance must be positive and finite");
 }
 
+// The edge-edge pair of segments p0-p1 and q0-q1, or none when `interior_only` and its closest
+// points are not interior (decided from the parameters, before the rest of the pair).
+std::optional<ProximityPair> edge_pair(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1,
+                                       bool interior_only) {
+  const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
+  if (interior_only && !interior_parameters(st)) return std::nullopt;
+  return edge_edge_proximity(p0, p1, q0, q1, st);
+}
+
 // Candidates per chunk of the parallel narrow phase (closest points of one pair each).
 constexpr std::size_t kPairChunk = 512;
 
@@ -117,11 +127,9 @@ void ee_pairs(const SweptMesh& ma, const Eigen::MatrixXd& xa, const SweptMesh& m
         const auto& [e, g] = candidates[k];
         const auto& ea = ma.edges()[e];
         const auto& eb = mb.edges()[g];
-        const Vector3d p0 = at(xa, ea[0]), p1 = at(xa, ea[1]), q0 = at(xb, eb[0]), q1 = at(xb, eb[1]);
-        const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
-        if (interior_only && !interior_parameters(st)) return;
-        ProximityPair p = edge_edge_proximity(p0, p1, q0, q1, st);
-        if (p.distance >= distance || (interior_only && !p.interior)) return;
+        std::optional<ProximityPair> pair = edge_pair(at(xa, ea[0]), at(xa, ea[1]), at(xb, eb[0]), at(xb, eb[1]), interior_only);
+        if (!pair || pair->distance >= distance) return;
+        ProximityPair& p = *pair;
         p.first = e, p.second = g, p.vertices = {ea[0], ea[1], eb[0], eb[1]};
         chunk.push_back(p);
       },
@@ -165,24 +173,31 @@ std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd
   const auto& faces = mesh.faces();
   const auto& edges = mesh.edges();
   const std::vector<Vector3d> normals = edge_normal_cosine > 0 ? unit_face_normals(faces, x) : std::vector<Vector3d>();
+  // Whether an edge-edge pair is kept: its normal is not tangent to every face at both edges,
+  // or the faces at the two edges are differently oriented (no two within acos(c)).
   const auto across = [&](const ProximityPair& p, int e, int g) {
     if (!(edge_normal_cosine > 0)) return true;
-    for (const int edge : {e, g})
-      for (int k = mesh.edge_face_start()[edge]; k < mesh.edge_face_start()[edge + 1]; ++k) {
-        const Vector3d& n = normals[static_cast<std::size_t>(mesh.edge_faces()[static_cast<std::size_t>(k)])];
-        if (n.isZero() || std::abs(n.dot(p.normal)) >= edge_normal_cosine) return true;
-      }
-    return false;
+    const auto face_normals = [&](int edge) {
+      std::vector<const Vector3d*> out;
+      for (int k = mesh.edge_face_start()[edge]; k < mesh.edge_face_start()[edge + 1]; ++k)
+        out.push_back(&normals[static_cast<std::size_t>(mesh.edge_faces()[static_cast<std::size_t>(k)])]);
+      return out;
+    };
+    const std::vector<const Vector3d*> ne = face_normals(e), ng = face_normals(g);
+    for (const auto* list : {&ne, &ng})
+      for (const Vector3d* n : *list)
+        if (n->isZero() || std::abs(n->dot(p.normal)) >= edge_normal_cosine) return true;
+    for (const Vector3d* a : ne)
+      for (const Vector3d* b : ng)
+        if (std::abs(a->dot(*b)) >= edge_normal_cosine) return false;  // one sheet, joined in its tangent plane
+    return true;
   };
   const CandidatePairs c = self_candidate_pairs(
       mesh,
       [&](int v, int f) { return keep(vertex_face_proximity(at(x, v), at(x, faces(f, 0)), at(x, faces(f, 1)), at(x, faces(f, 2)))); },
       [&](int e, int g) {
-        const Vector3d p0 = at(x, edges[e][0]), p1 = at(x, edges[e][1]), q0 = at(x, edges[g][0]), q1 = at(x, edges[g][1]);
-        const Eigen::Vector2d st = closest_points_segments(p0, p1, q0, q1);
-        if (interior_only && !interior_parameters(st)) return false;  // the rest of the pair is not needed
-        const ProximityPair p = edge_edge_proximity(p0, p1, q0, q1, st);
-        return keep(p) && across(p, e, g);
+        const std::optional<ProximityPair> p = edge_pair(at(x, edges[e][0]), at(x, edges[e][1]), at(x, edges[g][0]), at(x, edges[g][1]), interior_only);
+        return p && keep(*p) && across(*p, e, g);
       });
   std::vector<ProximityPair> out;
   vf_pairs(mesh, x, mesh, x, c.vertex_face, distance, interior_only, out);

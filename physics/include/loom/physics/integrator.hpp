@@ -90,11 +90,13 @@ class Integrator {
   Eigen::SparseMatrix<double> nd_matrix_;
   std::vector<int> nd_source_slot_;  // value slot of A that each value of P A Pᵀ copies
   long analysed_builds_ = -1;  // matrix_.pattern_builds() at the last symbolic analysis
+  long nd_rebuild_ = -1;       // State::rebuild_version of the nested-dissection order
   std::unique_ptr<CholmodSolver> cholmod_;  // linear_solver cholmod
   Eigen::VectorXd last_dv_;    // previous step's Δv (CG warm start)
   // multigrid preconditioner: hierarchy set up at matrix_.pattern_builds() == multigrid_builds_
+  // and State::rebuild_version == multigrid_rebuild_ (its near-nullspace comes from x)
   std::unique_ptr<Multigrid> multigrid_;
-  long multigrid_builds_ = -1;
+  long multigrid_builds_ = -1, multigrid_rebuild_ = -1;
 };
 
 }  // namespace loom::physics

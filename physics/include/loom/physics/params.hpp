@@ -145,11 +145,12 @@ struct CollisionParams {
   double friction_obstacle = 0.3;
   double friction_min_slip_speed = 1e-3;  // m/s, floor of |v_t| in c = μ f_n / |v_t|
   bool self_pairs_interior_only = true;  // self proximity: keep pairs with interior closest points only
-  // Self proximity: an edge-edge pair is kept only if its contact normal is within acos of this
-  // of the normal of a face incident to one of its edges (collision/proximity.hpp). Contacts
-  // between layers, folds and edge-on contacts pass; nearly parallel neighbouring edges of one
-  // bent sheet, which come within the proximity distance once its edges are shorter than
-  // 2 x repulsion_thickness, are joined in the tangent plane and are dropped. Without it a sheet
+  // Self proximity: an edge-edge pair is dropped when its contact normal is within asin of this
+  // of the tangent planes of all faces at both edges and faces at the two edges are alike
+  // oriented (within acos of this; collision/proximity.hpp). Contacts between layers, folds and
+  // edge-on contacts are kept; nearly parallel neighbouring edges of one bent sheet, which come
+  // within the proximity distance once its edges are shorter than 2 x repulsion_thickness, are
+  // joined in the tangent plane and are dropped. Without it a sheet
   // remeshed at 9 mm under gravity on a sphere gains 2.7 J of elastic energy in 5 frames from
   // those pairs (0.006 J without them). 0.5: layers meeting at 60 degrees or more; 0 keeps all.
   double self_edge_pair_normal_cosine = 0.5;
@@ -284,9 +285,9 @@ void visit(V& v, CollisionParams& p) {
           "cloth self-proximity keeps only pairs whose closest points are inside both primitives "
           "(drops in-plane neighbours two rings away; out-of-plane contacts stay covered)");
   v.field("self_edge_pair_normal_cosine", p.self_edge_pair_normal_cosine, core::Range::closed(0, 1), "",
-          "cloth self-proximity keeps an edge-edge pair only if |n . N| >= this for its contact normal n and "
-          "the normal N of a face at one of its edges (drops in-plane neighbours of a sheet finer than the "
-          "proximity distance; 0 keeps all)");
+          "cloth self-proximity drops an edge-edge pair when |n . N| < this for its contact normal n and the "
+          "normal N of every face at its edges, and two faces at its two edges have |N_a . N_b| >= this (in-plane "
+          "neighbours of a sheet finer than the proximity distance; 0 keeps all)");
   v.field("impact_zone_rounds", p.impact_zone_rounds, core::Range::at_least(1), "", "detect/solve rounds cap");
   v.field("impact_zone_failed_rounds", p.impact_zone_failed_rounds, core::Range::at_least(1), "",
           "consecutive rounds whose zone solves leave a violation above projection_thickness before the "

@@ -47,6 +47,11 @@ struct State {
   Material material;            // the cloth's material
   core::IndexMap index;         // dense <-> mesh vertex index, carried for import_arrays
   long topology_version = 0;    // incremented whenever faces/hinges change (sparsity pattern key)
+  // Incremented on every rebuild from the mesh (experiments' resync_from_mesh), also when
+  // topology_version is kept: the key of what depends on u or x besides the pattern (the simplicial
+  // LDLT's nested-dissection order, the multigrid hierarchy), so that those are rebuilt exactly
+  // when a run resumed from a checkpoint rebuilds them.
+  long rebuild_version = 0;
 
   int num_vertices() const { return static_cast<int>(x.rows()); }
   int num_faces() const { return static_cast<int>(faces.rows()); }

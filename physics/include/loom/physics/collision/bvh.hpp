@@ -89,9 +89,9 @@ class SweptMesh {
   void update_interior_proximity(const Eigen::MatrixXd& x, double distance);
   const Eigen::MatrixXi& faces() const { return faces_; }
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }
-  // The faces incident to edge e, increasing: edge_faces()[edge_face_start()[e] ..
+  // The faces incident to edge e, in face order: edge_faces()[edge_face_start()[e] ..
   // edge_face_start()[e + 1]) (one on a boundary, two inside a manifold mesh, more where the
-  // mesh is not manifold).
+  // mesh is not manifold; a face with a repeated vertex can be listed twice).
   const std::vector<int>& edge_face_start() const { return edge_face_start_; }
   const std::vector<int>& edge_faces() const { return edge_faces_; }
   int vertex_count() const { return vertex_count_; }

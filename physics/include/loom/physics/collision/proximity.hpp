@@ -48,14 +48,17 @@ struct ProximityPair {
 // any out-of-plane contact there is also the interior pair of a neighbouring primitive
 // (CollisionParams::self_pairs_interior_only).
 //
-// With `edge_normal_cosine` c > 0, an edge-edge pair is kept only if its contact normal n is
-// within acos(c) of the normal of some face incident to one of its two edges: |n . N_f| >= c for
-// a unit face normal N_f (a face of zero area counts as passing). Two layers in contact, a
-// sheet folded onto itself or an edge meeting a sheet edge-on all have n along some face's
-// normal; two nearly parallel edges of one smoothly bent sheet, closer than `distance` because
-// its edges are shorter than that, are joined by a perpendicular in the sheet's tangent plane,
-// and a repulsion there would only stretch the sheet (CollisionParams::self_edge_pair_normal_cosine).
-// Vertex-face pairs always pass: an interior pair's normal is its face's. c must be in [0, 1].
+// With `edge_normal_cosine` c > 0, an edge-edge pair is dropped when its contact normal n is
+// tangent to the faces at both of its edges (|n . N_f| < c for the unit normal N_f of every face
+// incident to either edge) and some face at one edge and some face at the other are alike
+// oriented (|N_a . N_b| >= c): the two edges are then neighbours on one sheet, joined in its
+// tangent plane. Two nearly parallel edges of a smoothly bent sheet whose edges are shorter than
+// `distance` are such pairs, and a repulsion between them would only stretch the sheet
+// (CollisionParams::self_edge_pair_normal_cosine). Two layers in contact, a sheet folded onto
+// itself and an edge meeting a sheet edge-on have n along some face's normal, and two boundary
+// edges of differently oriented sheets crossing each other have unlike faces: all kept. A face
+// of zero area counts as not tangent (the pair is kept). Vertex-face pairs always pass: an
+// interior pair's normal is its face's. c must be in [0, 1].
 std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd& x, double distance,
                                           bool interior_only = false, double edge_normal_cosine = 0.0);
 // Pairs between mesh a (positions xa) and mesh b (xb): VF with a's vertices and b's faces,

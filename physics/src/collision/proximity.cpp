@@ -177,19 +177,16 @@ std::vector<ProximityPair> self_proximity(SweptMesh& mesh, const Eigen::MatrixXd
   // or the faces at the two edges are differently oriented (no two within acos(c)).
   const auto across = [&](const ProximityPair& p, int e, int g) {
     if (!(edge_normal_cosine > 0)) return true;
-    const auto face_normals = [&](int edge) {
-      std::vector<const Vector3d*> out;
-      for (int k = mesh.edge_face_start()[edge]; k < mesh.edge_face_start()[edge + 1]; ++k)
-        out.push_back(&normals[static_cast<std::size_t>(mesh.edge_faces()[static_cast<std::size_t>(k)])]);
-      return out;
+    const std::vector<int>& start = mesh.edge_face_start();
+    const auto normal = [&](int k) -> const Vector3d& {
+      return normals[static_cast<std::size_t>(mesh.edge_faces()[static_cast<std::size_t>(k)])];
     };
-    const std::vector<const Vector3d*> ne = face_normals(e), ng = face_normals(g);
-    for (const auto* list : {&ne, &ng})
-      for (const Vector3d* n : *list)
-        if (n->isZero() || std::abs(n->dot(p.normal)) >= edge_normal_cosine) return true;
-    for (const Vector3d* a : ne)
-      for (const Vector3d* b : ng)
-        if (std::abs(a->dot(*b)) >= edge_normal_cosine) return false;  // one sheet, joined in its tangent plane
+    for (const int edge : {e, g})
+      for (int k = start[edge]; k < start[edge + 1]; ++k)
+        if (normal(k).isZero() || std::abs(normal(k).dot(p.normal)) >= edge_normal_cosine) return true;
+    for (int i = start[e]; i < start[e + 1]; ++i)
+      for (int j = start[g]; j < start[g + 1]; ++j)
+        if (std::abs(normal(i).dot(normal(j))) >= edge_normal_cosine) return false;  // one sheet, joined in its tangent plane
     return true;
   };
   const CandidatePairs c = self_candidate_pairs(
